@@ -1,0 +1,86 @@
+// Benchmark: median wall time per collision solve, steps per solve, and achieved error against
+// the independent high-precision reference (tests/data/collision_reference.csv), for
+// beta in {0.01, 0.1, 1, 10} and rel-tol in {1e-6, 1e-8, 1e-10}. Not run by the tests.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "grainscale/collision.hpp"
+
+using namespace grainscale;
+
+namespace {
+
+struct Reference {
+  double restitution, duration;
+};
+
+std::map<std::pair<double, std::string>, Reference> load_reference(const std::string& path) {
+  std::map<std::pair<double, std::string>, Reference> out;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string beta, crit, eps, diss, dur;
+    std::getline(ss, beta, ',');
+    std::getline(ss, crit, ',');
+    std::getline(ss, eps, ',');
+    std::getline(ss, diss, ',');
+    std::getline(ss, dur, ',');
+    out[{std::stod(beta), crit}] = {std::stod(eps), std::stod(dur)};
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string ref_path = argc > 1 ? argv[1] : GRAINSCALE_REFERENCE_CSV;
+  const auto reference = load_reference(ref_path);
+  const int repeats = argc > 2 ? std::atoi(argv[2]) : 200;
+  std::printf("# collision solver benchmark: median of %d solves per row\n", repeats);
+  std::printf("# reference: %s (%zu rows)\n", ref_path.c_str(), reference.size());
+  std::printf("%-8s %-8s %-7s %-6s %10s %7s %7s %12s %12s\n", "beta", "crit", "rel_tol", "method",
+              "median_us", "steps", "rhs", "err_eps", "relerr_dur");
+  std::vector<double> all_1e8;
+  for (double rtol : {1e-6, 1e-8, 1e-10}) {
+    for (double beta : {0.01, 0.1, 1.0, 10.0}) {
+      for (EndCriterion c : {EndCriterion::overlap, EndCriterion::force}) {
+        CollisionOptions o;
+        o.rel_tol = rtol;
+        CollisionSolver solver(o);
+        std::vector<double> times;
+        CollisionResult r;
+        for (int i = 0; i < repeats; ++i) {
+          auto t0 = std::chrono::steady_clock::now();
+          r = solver.solve(beta, c);
+          auto t1 = std::chrono::steady_clock::now();
+          times.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+        }
+        std::nth_element(times.begin(), times.begin() + times.size() / 2, times.end());
+        const double median = times[times.size() / 2];
+        if (rtol == 1e-8) all_1e8.push_back(median);
+        auto it = reference.find({beta, to_string(c)});
+        double err_eps = NAN, err_dur = NAN;
+        if (it != reference.end()) {
+          err_eps = std::fabs(r.restitution - it->second.restitution);
+          err_dur = std::fabs(r.duration - it->second.duration) / it->second.duration;
+        }
+        std::printf("%-8g %-8s %-7g %-6s %10.2f %7ld %7ld %12.3e %12.3e\n", beta, to_string(c), rtol,
+                    to_string(r.solver.method), median, r.solver.steps, r.solver.rhs_evals, err_eps,
+                    err_dur);
+      }
+    }
+  }
+  std::sort(all_1e8.begin(), all_1e8.end());
+  std::printf("# rel_tol 1e-8: median over rows of the per-row medians = %.2f us, max = %.2f us\n",
+              all_1e8[all_1e8.size() / 2], all_1e8.back());
+  return 0;
+}

@@ -1,0 +1,85 @@
+#include "cli_support.hpp"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+
+#include "grainscale/error.hpp"
+
+namespace grainscale::cli {
+namespace {
+
+std::string exact(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[32];
+  for (int p = 6; p <= 17; ++p) {
+    std::snprintf(buf, sizeof buf, "%.*g", p, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+}  // namespace
+
+void require_positive(const std::string& flag, double value, const char* unit) {
+  if (!(std::isfinite(value) && value > 0.0)) {
+    throw InputError(flag + " = " + exact(value) + (*unit ? " " : "") + unit +
+                     " is out of range: must be a finite number > 0");
+  }
+}
+
+void require_non_negative(const std::string& flag, double value, const char* unit) {
+  if (!(std::isfinite(value) && value >= 0.0)) {
+    throw InputError(flag + " = " + exact(value) + (*unit ? " " : "") + unit +
+                     " is out of range: must be a finite number >= 0");
+  }
+}
+
+void require_poisson(const std::string& flag, double value) {
+  if (!(std::isfinite(value) && value > -1.0 && value < 0.5)) {
+    throw InputError(flag + " = " + exact(value) + " is out of range: must lie in (-1, 0.5)");
+  }
+}
+
+nlohmann::json json_or_null(std::optional<double> value) {
+  if (!value || !std::isfinite(*value)) return nullptr;
+  return *value;
+}
+
+void print_json(const nlohmann::json& doc) { std::cout << doc.dump(2) << '\n'; }
+
+void write_file_atomically(const std::string& path, const std::string& content) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) {
+      throw Error("cannot write " + path + ": cannot create " + tmp + ": " + std::strerror(errno));
+    }
+    out << content;
+    out.flush();
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw Error("cannot write " + path + ": write to " + tmp + " failed");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string reason = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw Error("cannot write " + path + ": rename failed: " + reason);
+  }
+}
+
+std::string short_number(double value, int digits) {
+  if (!std::isfinite(value)) return std::isnan(value) ? "nan" : (value > 0 ? "inf" : "-inf");
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, value);
+  return buf;
+}
+
+}  // namespace grainscale::cli

@@ -1,0 +1,31 @@
+// Shared helpers of the command-line verbs: option checks that name the flag, JSON output,
+// atomic file writes.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+namespace grainscale::cli {
+
+/// Throws InputError "--flag = value unit is out of range: must be ..." unless value > 0 and finite.
+void require_positive(const std::string& flag, double value, const char* unit);
+/// Same for value >= 0.
+void require_non_negative(const std::string& flag, double value, const char* unit);
+/// Poisson ratio in (-1, 0.5).
+void require_poisson(const std::string& flag, double value);
+
+/// Number as JSON, or null when empty.
+nlohmann::json json_or_null(std::optional<double> value);
+
+/// Prints one JSON document (indented) to stdout.
+void print_json(const nlohmann::json& doc);
+
+/// Writes `content` to `path` via a temporary file in the same directory and a rename, so a
+/// failure never leaves a half-written file. Throws grainscale::Error on failure.
+void write_file_atomically(const std::string& path, const std::string& content);
+
+/// "%.6g"-style short number for tables.
+std::string short_number(double value, int digits = 6);
+
+}  // namespace grainscale::cli

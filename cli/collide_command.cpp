@@ -1,0 +1,314 @@
+// grainscale collide: one two-body collision, in SI (material flags) or dimensionless (--beta).
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli_support.hpp"
+#include "commands.hpp"
+#include "grainscale/collision.hpp"
+#include "grainscale/contact.hpp"
+#include "grainscale/error.hpp"
+
+namespace grainscale::cli {
+namespace {
+
+struct BodyFlags {
+  std::optional<double> youngs, poisson, density, damping, radius;
+};
+
+struct CollideArgs {
+  BodyFlags first, second;
+  bool wall = false;
+  std::optional<double> speed;
+  std::optional<double> beta;
+  std::string criterion = "both";
+  std::string method = "auto";
+  double rel_tol = CollisionOptions{}.rel_tol;
+  long max_steps = CollisionOptions{}.max_steps;
+  std::string trajectory;
+  bool json = false;
+};
+
+ElasticMaterial material_from(const BodyFlags& f, const std::string& suffix) {
+  auto need = [&](const std::optional<double>& v, const char* flag) {
+    if (!v) {
+      throw InputError(std::string("--") + flag + suffix +
+                       " is required (or use --beta for a dimensionless collision)");
+    }
+    return *v;
+  };
+  ElasticMaterial m;
+  m.youngs_modulus_pa = need(f.youngs, "youngs");
+  m.poisson_ratio = need(f.poisson, "poisson");
+  m.density_kg_m3 = need(f.density, "density");
+  m.damping_s = f.damping;
+  require_positive("--youngs" + suffix, m.youngs_modulus_pa, "Pa");
+  require_poisson("--poisson" + suffix, m.poisson_ratio);
+  require_positive("--density" + suffix, m.density_kg_m3, "kg/m^3");
+  if (m.damping_s) require_non_negative("--damping" + suffix, *m.damping_s, "s");
+  return m;
+}
+
+std::vector<EndCriterion> criteria_of(const std::string& name) {
+  if (name == "overlap") return {EndCriterion::overlap};
+  if (name == "force") return {EndCriterion::force};
+  return {EndCriterion::overlap, EndCriterion::force};
+}
+
+IntegrationMethod method_of(const std::string& name) {
+  if (name == "adams") return IntegrationMethod::adams;
+  if (name == "bdf") return IntegrationMethod::bdf;
+  return IntegrationMethod::automatic;
+}
+
+nlohmann::json result_json(const CollisionResult& r, const std::optional<PhysicalCollision>& si) {
+  auto valid = [&](double v) -> nlohmann::json { return r.ended ? nlohmann::json(v) : nullptr; };
+  auto si_value = [&](double v) -> nlohmann::json {
+    return (si && r.ended) ? nlohmann::json(v) : nullptr;
+  };
+  nlohmann::json j;
+  j["criterion"] = to_string(r.criterion);
+  j["beta"] = r.beta;
+  j["restitution"] = valid(r.restitution);
+  j["dissipated_fraction"] = valid(r.dissipated_fraction);
+  j["duration_s"] = si_value(si ? si->duration_s : 0.0);
+  j["max_overlap_m"] = si_value(si ? si->max_overlap_m : 0.0);
+  j["peak_force_n"] = si_value(si ? si->peak_force_n : 0.0);
+  j["ended"] = r.ended;
+  j["termination"] = to_string(r.termination);
+  j["message"] = r.message;
+  j["dimensionless"] = {{"duration", valid(r.duration)},
+                        {"max_overlap", valid(r.max_overlap)},
+                        {"peak_force", valid(r.peak_force)}};
+  j["solver"] = {{"method", to_string(r.solver.method)},
+                 {"steps", r.solver.steps},
+                 {"rhs_evals", r.solver.rhs_evals},
+                 {"jacobian_evals", r.solver.jacobian_evals},
+                 {"error_test_failures", r.solver.error_test_failures},
+                 {"nonlinear_iterations", r.solver.nonlinear_iterations},
+                 {"root_evals", r.solver.root_evals},
+                 {"rel_tol", r.solver.rel_tol},
+                 {"abs_tol", r.solver.abs_tol}};
+  return j;
+}
+
+std::string trajectory_csv(const std::vector<std::pair<EndCriterion, std::vector<TrajectorySample>>>& runs,
+                           const std::optional<CollisionScales>& scales) {
+  std::ostringstream out;
+  out.precision(17);
+  if (scales) {
+    out << "criterion,time_s,overlap_m,overlap_rate_m_s,force_n\n";
+  } else {
+    out << "criterion,time_tau0,overlap_xi0,overlap_rate_g,force_m_g2_per_xi0\n";
+  }
+  for (const auto& [criterion, samples] : runs) {
+    for (const auto& p : samples) {
+      if (scales) {
+        out << to_string(criterion) << ',' << p.time * scales->tau0_s << ',' << p.overlap * scales->xi0_m
+            << ',' << p.overlap_rate * scales->impact_speed_m_s << ',' << p.force * scales->force0_n
+            << '\n';
+      } else {
+        out << to_string(criterion) << ',' << p.time << ',' << p.overlap << ',' << p.overlap_rate << ','
+            << p.force << '\n';
+      }
+    }
+  }
+  return out.str();
+}
+
+void print_table(const std::vector<CollisionResult>& results,
+                 const std::vector<std::optional<PhysicalCollision>>& si,
+                 const std::optional<ContactPair>& pair, const std::optional<CollisionScales>& scales) {
+  std::cout << "Viscoelastic Hertz collision";
+  if (scales) {
+    std::cout << " at impact speed " << short_number(scales->impact_speed_m_s) << " m/s\n";
+    std::cout << "  effective radius  " << short_number(pair->effective_radius_m) << " m\n"
+              << "  effective mass    " << short_number(pair->effective_mass_kg) << " kg\n"
+              << "  effective modulus " << short_number(pair->effective_modulus_pa) << " Pa\n"
+              << "  damping A         " << short_number(*pair->damping_s) << " s ("
+              << to_string(pair->damping_rule) << ")\n"
+              << "  xi0 = " << short_number(scales->xi0_m) << " m, tau0 = " << short_number(scales->tau0_s)
+              << " s\n";
+    if (pair->damping_rule == PairDamping::compliance_weighted) {
+      std::cout << "  note: the pair's A is the compliance-weighted mean of the two materials' "
+                   "values, an approximation (no exact rule exists)\n";
+    }
+  } else {
+    std::cout << " (dimensionless)\n";
+  }
+  std::cout << "  beta = " << short_number(results.front().beta, 10) << "\n\n";
+  std::printf("  %-24s", "end criterion");
+  for (const auto& r : results) std::printf("%22s", to_string(r.criterion));
+  std::printf("\n");
+  auto row = [&](const char* label, auto get) {
+    std::printf("  %-24s", label);
+    for (std::size_t i = 0; i < results.size(); ++i) std::printf("%22s", get(i).c_str());
+    std::printf("\n");
+  };
+  auto when_ended = [&](std::size_t i, double v, int digits = 12) {
+    return results[i].ended ? short_number(v, digits) : std::string("-");
+  };
+  row("restitution", [&](std::size_t i) { return when_ended(i, results[i].restitution); });
+  row("dissipated fraction", [&](std::size_t i) { return when_ended(i, results[i].dissipated_fraction, 10); });
+  if (scales) {
+    row("duration [s]", [&](std::size_t i) { return when_ended(i, si[i]->duration_s, 10); });
+    row("max overlap [m]", [&](std::size_t i) { return when_ended(i, si[i]->max_overlap_m, 10); });
+    row("peak force [N]", [&](std::size_t i) { return when_ended(i, si[i]->peak_force_n, 10); });
+  }
+  row("duration [tau0]", [&](std::size_t i) { return when_ended(i, results[i].duration, 10); });
+  row("max overlap [xi0]", [&](std::size_t i) { return when_ended(i, results[i].max_overlap, 10); });
+  row("ended", [&](std::size_t i) { return std::string(to_string(results[i].termination)); });
+  row("method", [&](std::size_t i) { return std::string(to_string(results[i].solver.method)); });
+  row("steps", [&](std::size_t i) { return std::to_string(results[i].solver.steps); });
+  row("rhs evaluations", [&](std::size_t i) { return std::to_string(results[i].solver.rhs_evals); });
+  for (const auto& r : results) {
+    if (!r.ended) std::cout << "  " << to_string(r.criterion) << ": " << r.message << '\n';
+  }
+}
+
+void run_collide(const CollideArgs& a) {
+  CollisionOptions options;
+  options.rel_tol = a.rel_tol;
+  options.max_steps = a.max_steps;
+  options.method = method_of(a.method);
+  try {
+    options.validate();
+  } catch (const InputError& e) {
+    // Name the flag, not the struct field.
+    const std::string what = e.what();
+    if (what.rfind("rel_tol", 0) == 0) throw InputError("--rel-tol" + what.substr(7));
+    if (what.rfind("max_steps", 0) == 0) throw InputError("--max-steps" + what.substr(9));
+    throw;
+  }
+
+  std::optional<ContactPair> pair;
+  std::optional<CollisionScales> scales;
+  double beta = 0.0;
+  if (a.beta) {
+    require_non_negative("--beta", *a.beta, "");
+    beta = *a.beta;
+  } else {
+    const ElasticMaterial m1 = material_from(a.first, "");
+    BodyFlags f2 = a.second;
+    if (!f2.youngs) f2.youngs = a.first.youngs;
+    if (!f2.poisson) f2.poisson = a.first.poisson;
+    if (!f2.density) f2.density = a.first.density;
+    if (!f2.damping) f2.damping = a.first.damping;
+    const ElasticMaterial m2 = material_from(f2, "2");
+    if (!a.first.radius) throw InputError("--radius is required (or use --beta)");
+    require_positive("--radius", *a.first.radius, "m");
+    const Body b1 = Body::sphere(m1, *a.first.radius);
+    Body b2;
+    if (a.wall) {
+      if (a.second.radius) throw InputError("--radius2 cannot be combined with --wall");
+      b2 = Body::wall(m2);
+    } else {
+      const double r2 = a.second.radius.value_or(*a.first.radius);
+      require_positive("--radius2", r2, "m");
+      b2 = Body::sphere(m2, r2);
+    }
+    if (!a.speed) throw InputError("--speed is required (impact speed in m/s)");
+    require_positive("--speed", *a.speed, "m/s");
+    pair = make_contact(b1, b2);
+    if (!pair->damping_s) {
+      throw InputError("--damping is required: the dissipative constant A in s (0 for an elastic collision)");
+    }
+    scales = collision_scales(*pair, *a.speed);
+    beta = scales->beta;
+  }
+
+  CollisionSolver solver(options);
+  std::vector<CollisionResult> results;
+  std::vector<std::optional<PhysicalCollision>> si;
+  std::vector<std::pair<EndCriterion, std::vector<TrajectorySample>>> trajectories;
+  for (EndCriterion c : criteria_of(a.criterion)) {
+    std::vector<TrajectorySample> samples;
+    CollisionResult r = solver.solve(beta, c, a.trajectory.empty() ? nullptr : &samples);
+    if (!a.trajectory.empty()) trajectories.emplace_back(c, std::move(samples));
+    std::optional<PhysicalCollision> p;
+    if (scales) {
+      PhysicalCollision pc;
+      pc.scales = *scales;
+      pc.result = r;
+      pc.duration_s = r.duration * scales->tau0_s;
+      pc.max_overlap_m = r.max_overlap * scales->xi0_m;
+      pc.peak_force_n = r.peak_force * scales->force0_n;
+      p = pc;
+    }
+    results.push_back(r);
+    si.push_back(p);
+  }
+  if (!a.trajectory.empty()) write_file_atomically(a.trajectory, trajectory_csv(trajectories, scales));
+
+  if (a.json) {
+    nlohmann::json doc;
+    doc["beta"] = beta;
+    doc["impact_speed_m_s"] = scales ? nlohmann::json(scales->impact_speed_m_s) : nullptr;
+    if (pair) {
+      doc["contact"] = {{"effective_radius_m", pair->effective_radius_m},
+                        {"effective_mass_kg", pair->effective_mass_kg},
+                        {"effective_modulus_pa", pair->effective_modulus_pa},
+                        {"kappa_n_m1_5", pair->kappa_n_m1_5},
+                        {"damping_s", json_or_null(pair->damping_s)},
+                        {"damping_rule", to_string(pair->damping_rule)},
+                        {"xi0_m", scales->xi0_m},
+                        {"tau0_s", scales->tau0_s}};
+    } else {
+      doc["contact"] = nullptr;
+    }
+    if (results.size() == 1) {
+      nlohmann::json one = result_json(results[0], si[0]);
+      for (auto& [k, v] : one.items()) doc[k] = v;
+    } else {
+      doc["results"] = nlohmann::json::array();
+      for (std::size_t i = 0; i < results.size(); ++i) doc["results"].push_back(result_json(results[i], si[i]));
+    }
+    print_json(doc);
+  } else {
+    print_table(results, si, pair, scales);
+  }
+}
+
+}  // namespace
+
+void add_collide_command(CLI::App& app) {
+  auto args = std::make_shared<CollideArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "collide",
+      "Solve one two-body viscoelastic Hertz collision: restitution, duration, maximum overlap,\n"
+      "peak force. Give the material and geometry (SI units), or --beta for the dimensionless form.\n"
+      "Example: grainscale collide --youngs 20.6e10 --poisson 0.29 --density 7700 --damping 2e-5 \\\n"
+      "           --radius 0.1 --speed 1");
+  cmd->add_option("--youngs", args->first.youngs, "Young's modulus Y of body 1 [Pa]");
+  cmd->add_option("--poisson", args->first.poisson, "Poisson ratio nu of body 1, in (-1, 0.5)");
+  cmd->add_option("--density", args->first.density, "density rho of body 1 [kg/m^3]");
+  cmd->add_option("--damping", args->first.damping, "dissipative constant A of body 1 [s], >= 0");
+  cmd->add_option("--radius", args->first.radius, "radius of body 1 [m]");
+  cmd->add_option("--youngs2", args->second.youngs, "Young's modulus of body 2 [Pa] (default: body 1's)");
+  cmd->add_option("--poisson2", args->second.poisson, "Poisson ratio of body 2 (default: body 1's)");
+  cmd->add_option("--density2", args->second.density, "density of body 2 [kg/m^3] (default: body 1's)");
+  cmd->add_option("--damping2", args->second.damping, "A of body 2 [s] (default: body 1's)");
+  cmd->add_option("--radius2", args->second.radius, "radius of body 2 [m] (default: body 1's)");
+  cmd->add_flag("--wall", args->wall, "body 2 is a flat wall (infinite radius and mass) of the second material");
+  cmd->add_option("--speed", args->speed, "impact speed g [m/s]");
+  cmd->add_option("--beta", args->beta, "dimensionless damping beta >= 0: solve Eq. (6) directly, no material");
+  cmd->add_option("--criterion", args->criterion, "end of the collision: overlap, force or both")
+      ->check(CLI::IsMember({"overlap", "force", "both"}))
+      ->capture_default_str();
+  cmd->add_option("--method", args->method, "integrator: adams, bdf or auto (by beta)")
+      ->check(CLI::IsMember({"adams", "bdf", "auto"}))
+      ->capture_default_str();
+  cmd->add_option("--rel-tol", args->rel_tol, "relative tolerance of the integrator, in (1e-14, 1e-2]")
+      ->capture_default_str();
+  cmd->add_option("--max-steps", args->max_steps, "step limit per collision, >= 10")->capture_default_str();
+  cmd->add_option("--trajectory", args->trajectory,
+                  "write the trajectory (time, overlap, overlap rate, force; SI) to this CSV file");
+  cmd->add_flag("--json", args->json, "print one JSON document on stdout instead of a table");
+  cmd->callback([args] { run_collide(*args); });
+}
+
+}  // namespace grainscale::cli

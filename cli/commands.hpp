@@ -1,0 +1,12 @@
+// One function per CLI verb: each registers its subcommand, options and callback on the app.
+#pragma once
+
+namespace CLI {
+class App;
+}
+
+namespace grainscale::cli {
+
+void add_collide_command(CLI::App& app);
+
+}  // namespace grainscale::cli

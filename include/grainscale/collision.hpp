@@ -1,0 +1,132 @@
+// grainscale/collision.hpp — the two-body viscoelastic Hertz collision (DESIGN.md §2, §6).
+//
+// Everything about one collision is a function of the dimensionless damping beta alone
+// (Pöschel et al. 2001, Eqs. 6-7):  x'' + (5/4) x^(3/2) + beta sqrt(x) x' = 0, x(0) = 0, x'(0) = 1.
+// The solver integrates that equation with SUNDIALS CVODE and reports restitution, duration,
+// maximum overlap, peak force and the dissipated energy fraction; `collide()` converts to SI.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "grainscale/contact.hpp"
+
+namespace grainscale {
+
+/// When a collision ends.
+enum class EndCriterion {
+  overlap,  ///< the overlap returns to zero (Pöschel et al. 2001)
+  force,    ///< the contact force returns to zero (Schwager & Pöschel, PRE 78, 051304 (2008))
+};
+
+enum class IntegrationMethod {
+  adams,      ///< CVODE Adams-Moulton with fixed-point iteration: cheap for small beta
+  bdf,        ///< CVODE BDF with Newton iteration and an analytic dense Jacobian: stiff, large beta
+  automatic,  ///< Adams below `CollisionOptions::bdf_from_beta(_force)`, BDF from there on
+};
+
+enum class Termination {
+  ended,           ///< the end criterion was met; every result field is valid
+  step_limit,      ///< `max_steps` integrator steps were taken before the collision ended
+  horizon,         ///< the (beta-dependent) time horizon was reached before the collision ended
+  solver_failure,  ///< CVODE gave up (error-test or convergence failures); see `message`
+};
+
+const char* to_string(EndCriterion criterion);
+const char* to_string(IntegrationMethod method);
+const char* to_string(Termination termination);
+
+struct CollisionOptions {
+  /// Relative tolerance of CVODE, in (1e-14, 1e-2]. The default keeps restitution within 1e-9
+  /// (absolute) and duration within 1e-9 (relative) of the high-precision reference.
+  double rel_tol = 1e-11;
+  /// Absolute tolerance on the dimensionless states, in (0, 1e-2]; 0 selects rel_tol * 1e-3.
+  double abs_tol = 0.0;
+  IntegrationMethod method = IntegrationMethod::automatic;
+  /// For `automatic`: beta at and above which BDF is used for the overlap criterion, > 0.
+  double bdf_from_beta = 15.0;
+  /// For `automatic`: the same for the force criterion, > 0.
+  double bdf_from_beta_force = 1e4;
+  /// Upper bound on integrator steps per collision, >= 10.
+  long max_steps = 200000;
+
+  /// Throws InputError naming the field, its value and the allowed range.
+  void validate() const;
+};
+
+struct SolverStats {
+  long steps = 0;
+  long rhs_evals = 0;
+  long jacobian_evals = 0;
+  long error_test_failures = 0;
+  long nonlinear_iterations = 0;
+  long nonlinear_failures = 0;
+  long root_evals = 0;
+  IntegrationMethod method = IntegrationMethod::adams;  ///< the method actually used
+  double rel_tol = 0.0;
+  double abs_tol = 0.0;
+};
+
+/// Outcome of one dimensionless collision. Times in units of tau0, overlaps in units of xi0,
+/// forces in units of m_eff g^2 / xi0. The physical fields are valid only when `ended`.
+struct CollisionResult {
+  EndCriterion criterion = EndCriterion::overlap;
+  double beta = 0.0;
+  bool ended = false;
+  Termination termination = Termination::solver_failure;
+  std::string message;  ///< why it did not end; empty when it ended
+
+  double restitution = 0.0;          ///< -x'(s_end)
+  double dissipated_fraction = 0.0;  ///< 1 - eps^2, integrated (exact in relative terms for tiny beta)
+  double duration = 0.0;             ///< s_end
+  double max_overlap = 0.0;          ///< max x
+  double peak_force = 0.0;           ///< max of (5/4) x^(3/2) + beta sqrt(x) x'
+  SolverStats solver;
+};
+
+/// One sample of a collision trajectory (dimensionless).
+struct TrajectorySample {
+  double time = 0.0;
+  double overlap = 0.0;
+  double overlap_rate = 0.0;
+  double force = 0.0;
+};
+
+/// Reusable solver: keeps its CVODE memory between solves, so repeated solves (matching,
+/// calibration, benchmarks) do not pay for allocation. Not thread-safe; one per thread.
+class CollisionSolver {
+ public:
+  explicit CollisionSolver(CollisionOptions options = {});
+  ~CollisionSolver();
+  CollisionSolver(CollisionSolver&&) noexcept;
+  CollisionSolver& operator=(CollisionSolver&&) noexcept;
+  CollisionSolver(const CollisionSolver&) = delete;
+  CollisionSolver& operator=(const CollisionSolver&) = delete;
+
+  const CollisionOptions& options() const;
+
+  /// beta must be finite and >= 0 (InputError otherwise). With `trajectory`, every integrator
+  /// step is recorded (slower).
+  CollisionResult solve(double beta, EndCriterion criterion,
+                        std::vector<TrajectorySample>* trajectory = nullptr);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// A collision in SI units.
+struct PhysicalCollision {
+  CollisionScales scales;
+  CollisionResult result;  ///< dimensionless
+  double duration_s = 0.0;
+  double max_overlap_m = 0.0;
+  double peak_force_n = 0.0;
+};
+
+/// Solves the collision of a contact pair (whose damping must be known) at the impact speed.
+PhysicalCollision collide(const ContactPair& pair, double impact_speed_m_s, EndCriterion criterion,
+                          CollisionSolver& solver);
+
+}  // namespace grainscale

@@ -1,0 +1,40 @@
+// grainscale/error.hpp — the one error hierarchy of the library.
+//
+// Real failures throw one of these; expected outcomes (a collision that does not end within its
+// step limit, an optimiser that stops early) are reported in result structs instead.
+// The CLI maps each class to an exit code in exactly one place (cli/main.cpp):
+//   InputError -> 2, every other Error -> 1.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace grainscale {
+
+/// Base of every exception grainscale throws on purpose.
+class Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Bad input: a value out of range, a malformed file, an unknown key. The message names the
+/// field (flag, JSON pointer, CSV row/column), the value, and what is allowed.
+class InputError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// A database could not be opened, read or written (the message carries SQLite's error text).
+class DatabaseError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// A numerical solver failed in a way that is not a reportable outcome (the message carries the
+/// solver's flag name).
+class SolverError : public Error {
+ public:
+  using Error::Error;
+};
+
+}  // namespace grainscale

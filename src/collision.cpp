@@ -1,0 +1,346 @@
+#include "grainscale/collision.hpp"
+
+#include <cvode/cvode_ls.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "grainscale/error.hpp"
+#include "numeric_format.hpp"
+#include "sundials_handles.hpp"
+
+namespace grainscale {
+
+// ---------------------------------------------------------------------------------------------
+// Formulation (DESIGN.md §6). With u = sqrt(x) and the Sundman time ds = u dsigma, Eq. (6)
+// becomes the polynomial system
+//   du/dsigma = v/2,   dv/dsigma = -(5/4) u^4 - beta u^2 v,   ds/dsigma = u,
+//   dW/dsigma = beta u^2 v^2            (energy dissipated so far, dimensionless),
+// u(0) = 0, v(0) = 1. The right-hand side is smooth at impact and separation (the sqrt(x)
+// singularity of Eq. (6) is gone), so high-order Adams/BDF keep their order, and
+// 1 - eps^2 = 2 W + u_end^5 holds without cancellation for tiny beta.
+// Root functions (all reported only while decreasing):
+//   0: the end of the collision — u (overlap criterion) or (5/4) u^2 + beta v (force criterion:
+//      the force u ((5/4) u^2 + beta v) turns attractive);
+//   1: v, the turning point (maximum overlap);
+//   2: d force/d sigma divided by u (peak force).
+// ---------------------------------------------------------------------------------------------
+namespace {
+
+constexpr int kStates = 4;
+enum State { U = 0, V = 1, S = 2, W = 3 };
+constexpr int kRoots = 3;
+
+struct Problem {
+  double beta = 0.0;
+  bool force_end = false;
+};
+
+double dimensionless_force(double u, double v, double beta) {
+  return u * (1.25 * u * u + beta * v);
+}
+
+int rhs(sunrealtype, N_Vector y, N_Vector ydot, void* data) {
+  const auto* p = static_cast<const Problem*>(data);
+  const double* Y = N_VGetArrayPointer(y);
+  double* D = N_VGetArrayPointer(ydot);
+  const double u = Y[U], v = Y[V], u2 = u * u;
+  D[U] = 0.5 * v;
+  D[V] = -1.25 * u2 * u2 - p->beta * u2 * v;
+  D[S] = u;
+  D[W] = p->beta * u2 * v * v;
+  return 0;
+}
+
+int jacobian(sunrealtype, N_Vector y, N_Vector, SUNMatrix J, void* data, N_Vector, N_Vector,
+             N_Vector) {
+  const auto* p = static_cast<const Problem*>(data);
+  const double* Y = N_VGetArrayPointer(y);
+  const double u = Y[U], v = Y[V], b = p->beta;
+  SUNMatZero(J);
+  SM_ELEMENT_D(J, U, V) = 0.5;
+  SM_ELEMENT_D(J, V, U) = -5.0 * u * u * u - 2.0 * b * u * v;
+  SM_ELEMENT_D(J, V, V) = -b * u * u;
+  SM_ELEMENT_D(J, S, U) = 1.0;
+  SM_ELEMENT_D(J, W, U) = 2.0 * b * u * v * v;
+  SM_ELEMENT_D(J, W, V) = 2.0 * b * u * u * v;
+  return 0;
+}
+
+int roots(sunrealtype, N_Vector y, sunrealtype* g, void* data) {
+  const auto* p = static_cast<const Problem*>(data);
+  const double* Y = N_VGetArrayPointer(y);
+  const double u = Y[U], v = Y[V], b = p->beta;
+  // Force end: (5/4) u|u| + beta v equals the force bracket for u >= 0 and, unlike u^2, keeps
+  // falling through u = 0, so a step that jumps over the root and the closing overlap at once
+  // still shows a sign change.
+  g[0] = p->force_end ? 1.25 * u * std::fabs(u) + b * v : u;
+  g[1] = v;
+  g[2] = 1.875 * u * v + b * v * v - 1.25 * b * u * u * u * u * u - b * b * u * u * u * v;
+  return 0;
+}
+
+void capture_error(int code, const char* module, const char* function, char* msg, void* data) {
+  auto* text = static_cast<std::string*>(data);
+  *text = std::string(module) + "/" + function + " (flag " + std::to_string(code) + "): " + msg;
+}
+
+// Dimensionless time horizon in sigma. For large beta the overlap creeps back as
+// x ~ exp(-5 s / (4 beta)) until inertia takes over near x ~ beta^-4, so sigma_end = int ds/u
+// grows like a power of beta; the bound leaves a wide margin over the measured sigma_end.
+double sigma_horizon(double beta) { return 100.0 * std::pow(1.0 + beta, 4.0) + 1000.0; }
+
+void check_flag(int flag, const char* call) {
+  if (flag < 0) throw SolverError(std::string("CVODE call ") + call + " failed with flag " +
+                                  std::to_string(flag));
+}
+
+}  // namespace
+
+const char* to_string(EndCriterion c) { return c == EndCriterion::overlap ? "overlap" : "force"; }
+
+const char* to_string(IntegrationMethod m) {
+  switch (m) {
+    case IntegrationMethod::adams: return "adams";
+    case IntegrationMethod::bdf: return "bdf";
+    case IntegrationMethod::automatic: return "automatic";
+  }
+  return "automatic";
+}
+
+const char* to_string(Termination t) {
+  switch (t) {
+    case Termination::ended: return "ended";
+    case Termination::step_limit: return "step_limit";
+    case Termination::horizon: return "horizon";
+    case Termination::solver_failure: return "solver_failure";
+  }
+  return "solver_failure";
+}
+
+void CollisionOptions::validate() const {
+  if (!(rel_tol > 1e-14 && rel_tol <= 1e-2)) {
+    throw InputError("rel_tol = " + format_number(rel_tol) +
+                     " is out of range: must lie in (1e-14, 1e-2]");
+  }
+  if (!(abs_tol >= 0.0 && abs_tol <= 1e-2)) {
+    throw InputError("abs_tol = " + format_number(abs_tol) +
+                     " is out of range: must lie in [0, 1e-2] (0 selects rel_tol * 1e-3)");
+  }
+  if (!(bdf_from_beta > 0.0 && std::isfinite(bdf_from_beta))) {
+    throw InputError("bdf_from_beta = " + format_number(bdf_from_beta) +
+                     " is out of range: must be a finite number > 0");
+  }
+  if (!(bdf_from_beta_force > 0.0 && std::isfinite(bdf_from_beta_force))) {
+    throw InputError("bdf_from_beta_force = " + format_number(bdf_from_beta_force) +
+                     " is out of range: must be a finite number > 0");
+  }
+  if (max_steps < 10) {
+    throw InputError("max_steps = " + std::to_string(max_steps) + " is out of range: must be >= 10");
+  }
+}
+
+// One CVODE integrator (Adams or BDF) with its vectors and solvers, re-initialised per solve.
+struct Integrator {
+  detail::CvodeHandle mem;
+  detail::VectorHandle y, abstol;
+  detail::MatrixHandle matrix;
+  detail::LinearSolverHandle linear;
+  detail::NonlinearSolverHandle nonlinear;
+};
+
+struct CollisionSolver::Impl {
+  CollisionOptions options;
+  detail::ContextHandle context;
+  Integrator adams, bdf;
+  Problem problem;
+  std::string last_error;
+
+  explicit Impl(const CollisionOptions& o) : options(o) {
+    options.validate();
+    SUNContext ctx = nullptr;
+    if (SUNContext_Create(nullptr, &ctx) != 0) throw SolverError("SUNContext_Create failed");
+    context = detail::ContextHandle(ctx);
+  }
+
+  Integrator& integrator(IntegrationMethod m) {
+    Integrator& it = (m == IntegrationMethod::bdf) ? bdf : adams;
+    if (!it.mem) create(it, m);
+    return it;
+  }
+
+  void create(Integrator& it, IntegrationMethod m) {
+    SUNContext ctx = context.get();
+    it.y = detail::VectorHandle(N_VNew_Serial(kStates, ctx));
+    it.abstol = detail::VectorHandle(N_VNew_Serial(kStates, ctx));
+    if (!it.y || !it.abstol) throw SolverError("N_VNew_Serial failed");
+    // Fused vector operations: for a 4-state system CVODE's cost is mostly per-call overhead.
+    N_VEnableFusedOps_Serial(it.y.get(), SUNTRUE);
+    N_VConst(0.0, it.y.get());
+    N_VGetArrayPointer(it.y.get())[V] = 1.0;
+    it.mem = detail::CvodeHandle(CVodeCreate(m == IntegrationMethod::bdf ? CV_BDF : CV_ADAMS, ctx));
+    if (!it.mem) throw SolverError("CVodeCreate failed");
+    void* mem = it.mem.get();
+    check_flag(CVodeSetErrHandlerFn(mem, capture_error, &last_error), "CVodeSetErrHandlerFn");
+    check_flag(CVodeInit(mem, rhs, 0.0, it.y.get()), "CVodeInit");
+    check_flag(CVodeSetUserData(mem, &problem), "CVodeSetUserData");
+    check_flag(CVodeRootInit(mem, kRoots, roots), "CVodeRootInit");
+    int directions[kRoots] = {-1, -1, -1};
+    check_flag(CVodeSetRootDirection(mem, directions), "CVodeSetRootDirection");
+    check_flag(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
+    if (m == IntegrationMethod::bdf) {
+      it.matrix = detail::MatrixHandle(SUNDenseMatrix(kStates, kStates, ctx));
+      it.linear = detail::LinearSolverHandle(SUNLinSol_Dense(it.y.get(), it.matrix.get(), ctx));
+      if (!it.matrix || !it.linear) throw SolverError("SUNDenseMatrix/SUNLinSol_Dense failed");
+      check_flag(CVodeSetLinearSolver(mem, it.linear.get(), it.matrix.get()), "CVodeSetLinearSolver");
+      check_flag(CVodeSetJacFn(mem, jacobian), "CVodeSetJacFn");
+    } else {
+      // Small beta is not stiff: fixed-point iteration needs no Jacobian or linear solve.
+      it.nonlinear = detail::NonlinearSolverHandle(SUNNonlinSol_FixedPoint(it.y.get(), 0, ctx));
+      if (!it.nonlinear) throw SolverError("SUNNonlinSol_FixedPoint failed");
+      check_flag(CVodeSetNonlinearSolver(mem, it.nonlinear.get()), "CVodeSetNonlinearSolver");
+    }
+  }
+
+  IntegrationMethod choose(double beta, EndCriterion criterion) const {
+    if (options.method != IntegrationMethod::automatic) return options.method;
+    // The force end comes early (s_end falls with beta) and Adams stays cheaper even at large
+    // beta; the overlap end goes through a long, stiff creeping phase where BDF wins.
+    const double from = criterion == EndCriterion::overlap ? options.bdf_from_beta
+                                                            : options.bdf_from_beta_force;
+    return beta >= from ? IntegrationMethod::bdf : IntegrationMethod::adams;
+  }
+
+  CollisionResult solve(double beta, EndCriterion criterion, std::vector<TrajectorySample>* traj);
+};
+
+CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion,
+                                             std::vector<TrajectorySample>* traj) {
+  if (!(std::isfinite(beta) && beta >= 0.0)) {
+    throw InputError("beta = " + format_number(beta) + " is out of range: must be a finite number >= 0");
+  }
+  CollisionResult r;
+  r.criterion = criterion;
+  r.beta = beta;
+  problem.beta = beta;
+  // With beta = 0 the force never turns attractive before the overlap closes: both ends agree.
+  problem.force_end = (criterion == EndCriterion::force) && beta > 0.0;
+
+  const IntegrationMethod method = choose(beta, criterion);
+  Integrator& it = integrator(method);
+  void* mem = it.mem.get();
+  double* Y = N_VGetArrayPointer(it.y.get());
+  Y[U] = 0.0; Y[V] = 1.0; Y[S] = 0.0; Y[W] = 0.0;
+
+  const double rtol = options.rel_tol;
+  const double atol = options.abs_tol > 0.0 ? options.abs_tol : rtol * 1e-3;
+  double* A = N_VGetArrayPointer(it.abstol.get());
+  A[U] = atol; A[V] = atol; A[S] = atol;
+  // W is of order beta for small beta: an absolute tolerance relative to that keeps 1 - eps^2
+  // accurate in relative terms down to beta = 1e-12 and below.
+  A[W] = std::max(atol * std::min(beta, 1.0), 1e-300);
+
+  last_error.clear();
+  check_flag(CVodeReInit(mem, 0.0, it.y.get()), "CVodeReInit");
+  check_flag(CVodeSVtolerances(mem, rtol, it.abstol.get()), "CVodeSVtolerances");
+  check_flag(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps");
+
+  const double horizon = sigma_horizon(beta);
+  const int mode = traj ? CV_ONE_STEP : CV_NORMAL;
+  if (traj) {
+    traj->clear();
+    traj->push_back({0.0, 0.0, 1.0, 0.0});
+  }
+  double sigma = 0.0;
+  double max_overlap = 0.0, peak_force = 0.0;
+  r.termination = Termination::solver_failure;
+  for (;;) {
+    const int flag = CVode(mem, horizon, it.y.get(), &sigma, mode);
+    if (flag == CV_ROOT_RETURN) {
+      int found[kRoots] = {0, 0, 0};
+      CVodeGetRootInfo(mem, found);
+      if (found[1]) max_overlap = std::max(max_overlap, Y[U] * Y[U]);
+      if (found[2]) peak_force = std::max(peak_force, dimensionless_force(Y[U], Y[V], beta));
+      if (found[0]) {
+        r.ended = true;
+        r.termination = Termination::ended;
+      }
+    } else if (flag == CV_TOO_MUCH_WORK) {
+      r.termination = Termination::step_limit;
+      r.message = "the collision did not end within max_steps = " +
+                  std::to_string(options.max_steps) + " integrator steps (at s = " +
+                  format_number(Y[S]) + ", overlap " + format_number(Y[U] * Y[U]) + ")";
+    } else if (flag < 0) {
+      r.termination = Termination::solver_failure;
+      r.message = "CVODE failed: " + (last_error.empty() ? "flag " + std::to_string(flag) : last_error);
+    } else if (sigma >= horizon) {
+      r.termination = Termination::horizon;
+      r.message = "the collision did not end within the time horizon (sigma = " +
+                  format_number(horizon) + ", s = " + format_number(Y[S]) + ")";
+    }
+    if (traj && flag >= 0) {
+      // v = dx/ds: the overlap rate in units of the impact speed.
+      traj->push_back({Y[S], Y[U] * Y[U], Y[V], dimensionless_force(Y[U], Y[V], beta)});
+    }
+    if (r.ended || flag < 0 || (flag != CV_ROOT_RETURN && sigma >= horizon)) break;
+  }
+
+  if (r.ended) {
+    const double u5 = Y[U] * Y[U] * Y[U] * Y[U] * Y[U];
+    r.dissipated_fraction = 2.0 * Y[W] + (problem.force_end ? u5 : 0.0);
+    // Two estimates of eps: the final speed -v, and the energy balance eps^2 = 1 - D
+    // (DESIGN.md §2). D is a quadrature of a positive integrand, accurate in relative terms, so
+    // sqrt(1 - D) is the sharper estimate while D is small (its error is D/(2 eps^2) times D's
+    // relative error; exact for beta = 0); when eps itself is small only -v can resolve it.
+    const double eps_from_speed = -Y[V];
+    r.restitution = r.dissipated_fraction < 0.5 ? std::sqrt(1.0 - r.dissipated_fraction)
+                                                : eps_from_speed;
+    r.duration = Y[S];
+    r.max_overlap = max_overlap;
+    r.peak_force = peak_force;
+  }
+
+  SolverStats& st = r.solver;
+  long v = 0;
+  CVodeGetNumSteps(mem, &v); st.steps = v;
+  CVodeGetNumRhsEvals(mem, &v); st.rhs_evals = v;
+  CVodeGetNumErrTestFails(mem, &v); st.error_test_failures = v;
+  CVodeGetNumNonlinSolvIters(mem, &v); st.nonlinear_iterations = v;
+  CVodeGetNumNonlinSolvConvFails(mem, &v); st.nonlinear_failures = v;
+  CVodeGetNumGEvals(mem, &v); st.root_evals = v;
+  if (method == IntegrationMethod::bdf) {
+    CVodeGetNumJacEvals(mem, &v);
+    st.jacobian_evals = v;
+  }
+  st.method = method;
+  st.rel_tol = rtol;
+  st.abs_tol = atol;
+  return r;
+}
+
+CollisionSolver::CollisionSolver(CollisionOptions options)
+    : impl_(std::make_unique<Impl>(options)) {}
+CollisionSolver::~CollisionSolver() = default;
+CollisionSolver::CollisionSolver(CollisionSolver&&) noexcept = default;
+CollisionSolver& CollisionSolver::operator=(CollisionSolver&&) noexcept = default;
+
+const CollisionOptions& CollisionSolver::options() const { return impl_->options; }
+
+CollisionResult CollisionSolver::solve(double beta, EndCriterion criterion,
+                                       std::vector<TrajectorySample>* trajectory) {
+  return impl_->solve(beta, criterion, trajectory);
+}
+
+PhysicalCollision collide(const ContactPair& pair, double impact_speed_m_s, EndCriterion criterion,
+                          CollisionSolver& solver) {
+  PhysicalCollision c;
+  c.scales = collision_scales(pair, impact_speed_m_s);
+  c.result = solver.solve(c.scales.beta, criterion);
+  c.duration_s = c.result.duration * c.scales.tau0_s;
+  c.max_overlap_m = c.result.max_overlap * c.scales.xi0_m;
+  c.peak_force_n = c.result.peak_force * c.scales.force0_n;
+  return c;
+}
+
+}  // namespace grainscale

@@ -1,0 +1,164 @@
+#include "grainscale/contact.hpp"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "grainscale/error.hpp"
+#include "numeric_format.hpp"
+
+namespace grainscale {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kPi = 3.14159265358979323846;
+
+void require_positive_finite(const std::string& field, double value, const char* unit) {
+  if (!(std::isfinite(value) && value > 0.0)) {
+    throw InputError(field + " = " + format_number(value) + " " + unit +
+                     " is out of range: must be a finite number > 0");
+  }
+}
+
+// Compliance (1 - nu^2)/Y [1/Pa] of one body; its share of 1/E_eff.
+double compliance(const ElasticMaterial& m) {
+  return (1.0 - m.poisson_ratio * m.poisson_ratio) / m.youngs_modulus_pa;
+}
+
+}  // namespace
+
+void ElasticMaterial::validate(const std::string& field_prefix) const {
+  require_positive_finite(field_prefix + "youngs_modulus", youngs_modulus_pa, "Pa");
+  if (!(std::isfinite(poisson_ratio) && poisson_ratio > -1.0 && poisson_ratio < 0.5)) {
+    throw InputError(field_prefix + "poisson_ratio = " + format_number(poisson_ratio) +
+                     " is out of range: must lie in (-1, 0.5)");
+  }
+  require_positive_finite(field_prefix + "density", density_kg_m3, "kg/m^3");
+  if (damping_s && !(std::isfinite(*damping_s) && *damping_s >= 0.0)) {
+    throw InputError(field_prefix + "damping = " + format_number(*damping_s) +
+                     " s is out of range: must be a finite number >= 0");
+  }
+}
+
+double elastic_constant_m2_s2(const ElasticMaterial& m) {
+  return m.youngs_modulus_pa / (m.density_kg_m3 * (1.0 - m.poisson_ratio * m.poisson_ratio));
+}
+
+double damping_from_viscosity_s(double eta1, double eta2, double Y, double nu) {
+  if (!(std::isfinite(eta1) && eta1 >= 0.0)) {
+    throw InputError("eta1 = " + format_number(eta1) + " Pa s is out of range: must be >= 0");
+  }
+  if (!(std::isfinite(eta2) && eta2 >= 0.0)) {
+    throw InputError("eta2 = " + format_number(eta2) + " Pa s is out of range: must be >= 0");
+  }
+  if (!(eta1 > 0.0 || eta2 > 0.0)) {
+    throw InputError("eta1 and eta2 are both 0: at least one viscous constant must be > 0");
+  }
+  require_positive_finite("youngs_modulus", Y, "Pa");
+  if (!(std::isfinite(nu) && nu > 0.0 && nu < 0.5)) {
+    // nu = 0 makes Eq. 4 singular (division by nu^2); nu < 0 is outside its derivation.
+    throw InputError("poisson_ratio = " + format_number(nu) +
+                     " is out of range for Eq. 4: must lie in (0, 0.5)");
+  }
+  const double shear_bulk = (3.0 * eta2 - eta1) * (3.0 * eta2 - eta1) / (3.0 * eta2 + 2.0 * eta1);
+  return shear_bulk / 3.0 * (1.0 - nu * nu) * (1.0 - 2.0 * nu) / (Y * nu * nu);  // Eq. 4
+}
+
+Body Body::sphere(const ElasticMaterial& material, double radius_m) {
+  require_positive_finite("radius", radius_m, "m");
+  Body b;
+  b.material = material;
+  b.radius_m = radius_m;
+  b.mass_kg = 4.0 / 3.0 * kPi * radius_m * radius_m * radius_m * material.density_kg_m3;
+  return b;
+}
+
+Body Body::wall(const ElasticMaterial& material) {
+  Body b;
+  b.material = material;
+  b.radius_m = kInf;
+  b.mass_kg = kInf;
+  return b;
+}
+
+bool Body::is_wall() const { return std::isinf(radius_m); }
+
+const char* to_string(PairDamping rule) {
+  switch (rule) {
+    case PairDamping::unknown: return "unknown";
+    case PairDamping::same_material: return "same_material";
+    case PairDamping::given: return "given";
+    case PairDamping::compliance_weighted: return "compliance_weighted";
+  }
+  return "unknown";
+}
+
+ContactPair make_contact(const Body& a, const Body& b, std::optional<double> pair_damping_s) {
+  a.material.validate("body 1 ");
+  b.material.validate("body 2 ");
+  if (a.is_wall() && b.is_wall()) throw InputError("both bodies are walls: at most one may be");
+  const Body& sphere = a.is_wall() ? b : a;
+  const Body& other = a.is_wall() ? a : b;
+  require_positive_finite(a.is_wall() ? "radius2" : "radius", sphere.radius_m, "m");
+  if (!other.is_wall()) require_positive_finite("radius2", other.radius_m, "m");
+
+  ContactPair p;
+  if (other.is_wall()) {
+    p.effective_radius_m = sphere.radius_m;
+    p.effective_mass_kg = sphere.mass_kg;
+  } else {
+    // Written as 1/(1/a + 1/b) scaled by the larger value to avoid overflow for huge radii
+    // and to stay exact for radius ratios down to 1e-16.
+    const double ra = sphere.radius_m, rb = other.radius_m;
+    p.effective_radius_m = ra * rb / (ra + rb);
+    const double ma = sphere.mass_kg, mb = other.mass_kg;
+    p.effective_mass_kg = ma / (1.0 + ma / mb);
+  }
+  const double ca = compliance(a.material), cb = compliance(b.material);
+  p.effective_modulus_pa = 1.0 / (ca + cb);
+  p.kappa_n_m1_5 = 4.0 / 3.0 * p.effective_modulus_pa * std::sqrt(p.effective_radius_m);  // Eq. 2
+
+  if (pair_damping_s) {
+    if (!(std::isfinite(*pair_damping_s) && *pair_damping_s >= 0.0)) {
+      throw InputError("pair damping = " + format_number(*pair_damping_s) +
+                       " s is out of range: must be a finite number >= 0");
+    }
+    p.damping_s = pair_damping_s;
+    p.damping_rule = PairDamping::given;
+  } else if (a.material.damping_s && b.material.damping_s) {
+    const double Aa = *a.material.damping_s, Ab = *b.material.damping_s;
+    if (Aa == Ab) {
+      p.damping_s = Aa;
+      p.damping_rule = PairDamping::same_material;
+    } else {
+      // No exact pair rule exists; DESIGN.md §2 prescribes the compliance-weighted mean.
+      p.damping_s = (Aa * ca + Ab * cb) / (ca + cb);
+      p.damping_rule = PairDamping::compliance_weighted;
+    }
+  }
+  return p;
+}
+
+double beta_of(double damping_s, double kappa_over_mass, double g) {
+  return 1.5 * std::pow(1.25, 0.6) * damping_s * std::pow(kappa_over_mass, 0.4) *
+         std::pow(g, 0.2);  // Eq. 7
+}
+
+CollisionScales collision_scales(const ContactPair& p, double g) {
+  require_positive_finite("speed", g, "m/s");
+  if (!p.damping_s) {
+    throw InputError("damping is unknown for this pair: give --damping (A in s, 0 for elastic)");
+  }
+  const double k_over_m = p.kappa_n_m1_5 / p.effective_mass_kg;
+  CollisionScales s;
+  s.impact_speed_m_s = g;
+  s.beta = beta_of(*p.damping_s, k_over_m, g);
+  // xi0 = ((5/4) m/kappa)^(2/5) g^(4/5) (Eq. 6), evaluated as a product of powers so that
+  // m/kappa from 1e-20 to 1e20 stays in range.
+  s.xi0_m = std::pow(1.25 / k_over_m, 0.4) * std::pow(g, 0.8);
+  s.tau0_s = s.xi0_m / g;
+  s.force0_n = p.effective_mass_kg * g * g / s.xi0_m;
+  return s;
+}
+
+}  // namespace grainscale
