@@ -2,3 +2,6 @@ add_executable(bench_collision bench_collision.cpp)
 target_link_libraries(bench_collision PRIVATE grainscale::grainscale grainscale_warnings)
 target_compile_definitions(bench_collision PRIVATE
   GRAINSCALE_REFERENCE_CSV="${PROJECT_SOURCE_DIR}/tests/data/collision_reference.csv")
+# The baseline inside bench_collision calls CVODE directly.
+target_link_libraries(bench_collision PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+                      SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared)

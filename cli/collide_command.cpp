@@ -62,6 +62,7 @@ std::vector<EndCriterion> criteria_of(const std::string& name) {
 IntegrationMethod method_of(const std::string& name) {
   if (name == "adams") return IntegrationMethod::adams;
   if (name == "bdf") return IntegrationMethod::bdf;
+  if (name == "adams-bdf") return IntegrationMethod::adams_then_bdf;
   return IntegrationMethod::automatic;
 }
 
@@ -299,8 +300,9 @@ void add_collide_command(CLI::App& app) {
   cmd->add_option("--criterion", args->criterion, "end of the collision: overlap, force or both")
       ->check(CLI::IsMember({"overlap", "force", "both"}))
       ->capture_default_str();
-  cmd->add_option("--method", args->method, "integrator: adams, bdf or auto (by beta)")
-      ->check(CLI::IsMember({"adams", "bdf", "auto"}))
+  cmd->add_option("--method", args->method,
+                  "integrator: adams, bdf, adams-bdf (Adams to the turning point, then BDF) or auto (by beta)")
+      ->check(CLI::IsMember({"adams", "bdf", "adams-bdf", "auto"}))
       ->capture_default_str();
   cmd->add_option("--rel-tol", args->rel_tol, "relative tolerance of the integrator, in (1e-14, 1e-2]")
       ->capture_default_str();

@@ -2,6 +2,7 @@ add_library(grainscale
   numeric_format.cpp
   contact.cpp
   collision.cpp
+  small_vector_ops.cpp
 )
 add_library(grainscale::grainscale ALIAS grainscale)
 target_include_directories(grainscale

@@ -8,6 +8,7 @@
 
 #include "grainscale/error.hpp"
 #include "numeric_format.hpp"
+#include "small_vector_ops.hpp"
 #include "sundials_handles.hpp"
 
 namespace grainscale {
@@ -24,17 +25,22 @@ namespace grainscale {
 //   0: the end of the collision — u (overlap criterion) or (5/4) u^2 + beta v (force criterion:
 //      the force u ((5/4) u^2 + beta v) turns attractive);
 //   1: v, the turning point (maximum overlap);
-//   2: d force/d sigma divided by u (peak force).
+//   2: d force/d sigma (peak force).
 // ---------------------------------------------------------------------------------------------
 namespace {
 
-constexpr int kStates = 4;
+constexpr int kStates = static_cast<int>(detail::kSmallVectorLength);
 enum State { U = 0, V = 1, S = 2, W = 3 };
 constexpr int kRoots = 3;
 
 struct Problem {
   double beta = 0.0;
   bool force_end = false;
+  // The turning point and the force peak happen once; after they are found their root functions
+  // are switched to a constant so that the rootfinder cannot trip over a zero that lingers
+  // (at very large beta the peak-force function stays within rounding of zero for a while).
+  bool turned = false;
+  bool peaked = false;
 };
 
 double dimensionless_force(double u, double v, double beta) {
@@ -76,8 +82,11 @@ int roots(sunrealtype, N_Vector y, sunrealtype* g, void* data) {
   // falling through u = 0, so a step that jumps over the root and the closing overlap at once
   // still shows a sign change.
   g[0] = p->force_end ? 1.25 * u * std::fabs(u) + b * v : u;
-  g[1] = v;
-  g[2] = 1.875 * u * v + b * v * v - 1.25 * b * u * u * u * u * u - b * b * u * u * u * v;
+  g[1] = p->turned ? -1.0 : v;
+  // d/dsigma of the force f = (5/4) u^3 + beta u v.
+  g[2] = p->peaked ? -1.0
+                   : 1.875 * u * u * v + 0.5 * b * v * v - 1.25 * b * u * u * u * u * u -
+                         b * b * u * u * u * v;
   return 0;
 }
 
@@ -104,6 +113,7 @@ const char* to_string(IntegrationMethod m) {
   switch (m) {
     case IntegrationMethod::adams: return "adams";
     case IntegrationMethod::bdf: return "bdf";
+    case IntegrationMethod::adams_then_bdf: return "adams_then_bdf";
     case IntegrationMethod::automatic: return "automatic";
   }
   return "automatic";
@@ -175,8 +185,9 @@ struct CollisionSolver::Impl {
     it.y = detail::VectorHandle(N_VNew_Serial(kStates, ctx));
     it.abstol = detail::VectorHandle(N_VNew_Serial(kStates, ctx));
     if (!it.y || !it.abstol) throw SolverError("N_VNew_Serial failed");
-    // Fused vector operations: for a 4-state system CVODE's cost is mostly per-call overhead.
-    N_VEnableFusedOps_Serial(it.y.get(), SUNTRUE);
+    // For four states CVODE's cost is mostly vector-kernel overhead: use fixed-length kernels.
+    detail::install_small_vector_ops(it.y.get());
+    detail::install_small_vector_ops(it.abstol.get());
     N_VConst(0.0, it.y.get());
     N_VGetArrayPointer(it.y.get())[V] = 1.0;
     it.mem = detail::CvodeHandle(CVodeCreate(m == IntegrationMethod::bdf ? CV_BDF : CV_ADAMS, ctx));
@@ -209,7 +220,9 @@ struct CollisionSolver::Impl {
     // beta; the overlap end goes through a long, stiff creeping phase where BDF wins.
     const double from = criterion == EndCriterion::overlap ? options.bdf_from_beta
                                                             : options.bdf_from_beta_force;
-    return beta >= from ? IntegrationMethod::bdf : IntegrationMethod::adams;
+    if (beta < from) return IntegrationMethod::adams;
+    return criterion == EndCriterion::overlap ? IntegrationMethod::adams_then_bdf
+                                              : IntegrationMethod::bdf;
   }
 
   CollisionResult solve(double beta, EndCriterion criterion, std::vector<TrajectorySample>* traj);
@@ -226,25 +239,49 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
   problem.beta = beta;
   // With beta = 0 the force never turns attractive before the overlap closes: both ends agree.
   problem.force_end = (criterion == EndCriterion::force) && beta > 0.0;
+  problem.turned = problem.peaked = false;
 
   const IntegrationMethod method = choose(beta, criterion);
-  Integrator& it = integrator(method);
-  void* mem = it.mem.get();
-  double* Y = N_VGetArrayPointer(it.y.get());
+  // Adams then BDF: the compression is cheap for Adams; after the turning point the overlap
+  // end's creeping phase is stiff (eigenvalue -beta u^2 in sigma) and BDF takes over.
+  const bool switch_at_turn = method == IntegrationMethod::adams_then_bdf;
+  Integrator* it = &integrator(method == IntegrationMethod::bdf ? IntegrationMethod::bdf
+                                                                : IntegrationMethod::adams);
+  double* Y = N_VGetArrayPointer(it->y.get());
   Y[U] = 0.0; Y[V] = 1.0; Y[S] = 0.0; Y[W] = 0.0;
 
   const double rtol = options.rel_tol;
   const double atol = options.abs_tol > 0.0 ? options.abs_tol : rtol * 1e-3;
-  double* A = N_VGetArrayPointer(it.abstol.get());
-  A[U] = atol; A[V] = atol; A[S] = atol;
-  // W is of order beta for small beta: an absolute tolerance relative to that keeps 1 - eps^2
-  // accurate in relative terms down to beta = 1e-12 and below.
-  A[W] = std::max(atol * std::min(beta, 1.0), 1e-300);
+  auto start = [&](Integrator& in, double sigma0) {
+    double* A = N_VGetArrayPointer(in.abstol.get());
+    A[U] = atol; A[V] = atol; A[S] = atol;
+    // W is of order beta for small beta: an absolute tolerance relative to that keeps
+    // 1 - eps^2 accurate in relative terms down to beta = 1e-12 and below.
+    A[W] = std::max(atol * std::min(beta, 1.0), 1e-300);
+    void* m = in.mem.get();
+    check_flag(CVodeReInit(m, sigma0, in.y.get()), "CVodeReInit");
+    check_flag(CVodeSVtolerances(m, rtol, in.abstol.get()), "CVodeSVtolerances");
+    check_flag(CVodeSetMaxNumSteps(m, options.max_steps), "CVodeSetMaxNumSteps");
+  };
+  SolverStats& st = r.solver;
+  auto collect = [&](Integrator& in, bool bdf) {
+    void* m = in.mem.get();
+    long v = 0;
+    CVodeGetNumSteps(m, &v); st.steps += v;
+    CVodeGetNumRhsEvals(m, &v); st.rhs_evals += v;
+    CVodeGetNumErrTestFails(m, &v); st.error_test_failures += v;
+    CVodeGetNumNonlinSolvIters(m, &v); st.nonlinear_iterations += v;
+    CVodeGetNumNonlinSolvConvFails(m, &v); st.nonlinear_failures += v;
+    CVodeGetNumGEvals(m, &v); st.root_evals += v;
+    if (bdf) {
+      CVodeGetNumJacEvals(m, &v);
+      st.jacobian_evals += v;
+    }
+  };
 
   last_error.clear();
-  check_flag(CVodeReInit(mem, 0.0, it.y.get()), "CVodeReInit");
-  check_flag(CVodeSVtolerances(mem, rtol, it.abstol.get()), "CVodeSVtolerances");
-  check_flag(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps");
+  start(*it, 0.0);
+  bool on_bdf = method == IntegrationMethod::bdf;
 
   const double horizon = sigma_horizon(beta);
   const int mode = traj ? CV_ONE_STEP : CV_NORMAL;
@@ -256,12 +293,18 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
   double max_overlap = 0.0, peak_force = 0.0;
   r.termination = Termination::solver_failure;
   for (;;) {
-    const int flag = CVode(mem, horizon, it.y.get(), &sigma, mode);
+    const int flag = CVode(it->mem.get(), horizon, it->y.get(), &sigma, mode);
     if (flag == CV_ROOT_RETURN) {
       int found[kRoots] = {0, 0, 0};
-      CVodeGetRootInfo(mem, found);
-      if (found[1]) max_overlap = std::max(max_overlap, Y[U] * Y[U]);
-      if (found[2]) peak_force = std::max(peak_force, dimensionless_force(Y[U], Y[V], beta));
+      CVodeGetRootInfo(it->mem.get(), found);
+      if (found[1]) {
+        max_overlap = Y[U] * Y[U];
+        problem.turned = true;
+      }
+      if (found[2]) {
+        peak_force = dimensionless_force(Y[U], Y[V], beta);
+        problem.peaked = true;
+      }
       if (found[0]) {
         r.ended = true;
         r.termination = Termination::ended;
@@ -284,6 +327,15 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
       traj->push_back({Y[S], Y[U] * Y[U], Y[V], dimensionless_force(Y[U], Y[V], beta)});
     }
     if (r.ended || flag < 0 || (flag != CV_ROOT_RETURN && sigma >= horizon)) break;
+    if (switch_at_turn && problem.turned && !on_bdf) {
+      collect(*it, false);
+      Integrator& next = integrator(IntegrationMethod::bdf);
+      N_VScale(1.0, it->y.get(), next.y.get());
+      it = &next;
+      Y = N_VGetArrayPointer(it->y.get());
+      start(*it, sigma);
+      on_bdf = true;
+    }
   }
 
   if (r.ended) {
@@ -300,19 +352,7 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
     r.max_overlap = max_overlap;
     r.peak_force = peak_force;
   }
-
-  SolverStats& st = r.solver;
-  long v = 0;
-  CVodeGetNumSteps(mem, &v); st.steps = v;
-  CVodeGetNumRhsEvals(mem, &v); st.rhs_evals = v;
-  CVodeGetNumErrTestFails(mem, &v); st.error_test_failures = v;
-  CVodeGetNumNonlinSolvIters(mem, &v); st.nonlinear_iterations = v;
-  CVodeGetNumNonlinSolvConvFails(mem, &v); st.nonlinear_failures = v;
-  CVodeGetNumGEvals(mem, &v); st.root_evals = v;
-  if (method == IntegrationMethod::bdf) {
-    CVodeGetNumJacEvals(mem, &v);
-    st.jacobian_evals = v;
-  }
+  collect(*it, on_bdf);
   st.method = method;
   st.rel_tol = rtol;
   st.abs_tol = atol;

@@ -8,14 +8,16 @@ target_link_libraries(grainscale_test_main PUBLIC Catch2::Catch2)
 # Catch2 test case.
 function(grainscale_add_test name)
   add_executable(test_${name} test_${name}.cpp)
-  target_link_libraries(test_${name} PRIVATE grainscale::grainscale grainscale_test_main
+  target_link_libraries(test_${name} PRIVATE grainscale::grainscale grainscale_test_main nlohmann_json::nlohmann_json
                         grainscale_warnings Catch2::Catch2)
   target_include_directories(test_${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(test_${name} PRIVATE
     GRAINSCALE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     GRAINSCALE_CLI="$<TARGET_FILE:grainscale_cli>")
+  add_dependencies(test_${name} grainscale_cli)
   catch_discover_tests(test_${name} TEST_PREFIX "${name}: ")
 endfunction()
 
 grainscale_add_test(contact)
 grainscale_add_test(collision)
+grainscale_add_test(cli_collide)

@@ -1,1 +1,237 @@
+// Collision solver. Expected values come from (a) exact anchors (DESIGN.md §2: the elastic
+// Hertz collision and the first-order damping slope, both Beta-function closed forms evaluated
+// here with std::tgamma), and (b) the independent high-precision table
+// tests/data/collision_reference.csv (arbitrary-precision Taylor integration, see
+// tests/reference/README.md), never from the code under test.
 #include <catch2/catch.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "grainscale/collision.hpp"
+#include "grainscale/error.hpp"
+
+using namespace grainscale;
+using Catch::Matchers::Contains;
+
+namespace {
+
+double beta_fn(double a, double b) { return std::tgamma(a) * std::tgamma(b) / std::tgamma(a + b); }
+
+struct RefRow {
+  double restitution, dissipated_fraction, duration, max_overlap, peak_force;
+};
+
+const std::map<std::pair<double, std::string>, RefRow>& reference() {
+  static const auto table = [] {
+    std::map<std::pair<double, std::string>, RefRow> t;
+    std::ifstream in(std::string(GRAINSCALE_TEST_DATA_DIR) + "/collision_reference.csv");
+    REQUIRE(in.good());
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      std::stringstream ss(line);
+      std::vector<std::string> f;
+      std::string cell;
+      while (std::getline(ss, cell, ',')) f.push_back(cell);
+      REQUIRE(f.size() >= 7);
+      t[{std::stod(f[0]), f[1]}] = {std::stod(f[2]), std::stod(f[3]), std::stod(f[4]),
+                                    std::stod(f[5]), std::stod(f[6])};
+    }
+    return t;
+  }();
+  return table;
+}
+
+const EndCriterion kBoth[] = {EndCriterion::overlap, EndCriterion::force};
+
+}  // namespace
+
+TEST_CASE("elastic anchor: beta = 0 gives eps = 1, s_end = (4/5) B(2/5,1/2), x_max = 1") {
+  CollisionSolver solver;
+  const double s_end = 0.8 * beta_fn(0.4, 0.5);  // 2.943275...
+  for (EndCriterion c : kBoth) {
+    const CollisionResult r = solver.solve(0.0, c);
+    REQUIRE(r.ended);
+    CHECK(std::fabs(r.restitution - 1.0) <= 1e-12);
+    CHECK(r.dissipated_fraction == 0.0);
+    CHECK(std::fabs(r.duration / s_end - 1.0) <= 1e-9);
+    CHECK(std::fabs(r.max_overlap - 1.0) <= 1e-9);
+    // Elastic peak force: (5/4) x_max^(3/2) at the turning point.
+    CHECK(std::fabs(r.peak_force / 1.25 - 1.0) <= 1e-9);
+  }
+}
+
+TEST_CASE("small-damping anchor: d eps / d beta at 0 is -(4/5) B(3/5, 3/2) = -1.008910...") {
+  CollisionSolver solver;
+  const double slope = -0.8 * beta_fn(0.6, 1.5);
+  for (EndCriterion c : kBoth) {
+    // Central-free one-sided difference at h = 1e-8: the O(h) term is ~1e-8, far below 1e-6.
+    const double h = 1e-8;
+    const double d = (solver.solve(h, c).restitution - solver.solve(0.0, c).restitution) / h;
+    CHECK(std::fabs(d - slope) <= 1e-6);
+    // Same slope from the integrated dissipation, 1 - eps^2 = -2 slope beta + O(beta^2).
+    CHECK(std::fabs(solver.solve(1e-10, c).dissipated_fraction / 2e-10 + slope) <= 1e-6);
+  }
+}
+
+TEST_CASE("default tolerance matches the high-precision reference (beta 1e-6 .. 30)") {
+  CollisionSolver solver;
+  int rows = 0;
+  for (const auto& [key, ref] : reference()) {
+    const auto& [beta, crit] = key;
+    if (beta < 1e-6 || beta > 30) continue;
+    const EndCriterion c = crit == "overlap" ? EndCriterion::overlap : EndCriterion::force;
+    const CollisionResult r = solver.solve(beta, c);
+    INFO("beta = " << beta << ", criterion " << crit);
+    REQUIRE(r.ended);
+    CHECK(std::fabs(r.restitution - ref.restitution) <= 1e-9);
+    CHECK(std::fabs(r.duration / ref.duration - 1.0) <= 1e-9);
+    CHECK(std::fabs(r.max_overlap / ref.max_overlap - 1.0) <= 1e-9);
+    CHECK(std::fabs(r.peak_force / ref.peak_force - 1.0) <= 1e-9);
+    CHECK(std::fabs(r.dissipated_fraction / ref.dissipated_fraction - 1.0) <= 1e-8);
+    ++rows;
+  }
+  CHECK(rows >= 30);
+}
+
+TEST_CASE("tiny damping: the dissipated energy is right in relative terms (beta down to 1e-12)") {
+  CollisionSolver solver;
+  for (const auto& [key, ref] : reference()) {
+    const auto& [beta, crit] = key;
+    if (beta == 0.0 || beta > 1e-3) continue;
+    const EndCriterion c = crit == "overlap" ? EndCriterion::overlap : EndCriterion::force;
+    const CollisionResult r = solver.solve(beta, c);
+    INFO("beta = " << beta << ", criterion " << crit);
+    CHECK(std::fabs(r.dissipated_fraction / ref.dissipated_fraction - 1.0) <= 1e-6);
+  }
+}
+
+TEST_CASE("hard cases: every beta of the matrix ends with a finite, reported result") {
+  CollisionSolver solver;
+  for (double beta : {0.0, 1e-12, 1e-8, 1e-3, 1.0, 10.0, 100.0, 1e4}) {
+    for (EndCriterion c : kBoth) {
+      const CollisionResult r = solver.solve(beta, c);
+      INFO("beta = " << beta << ", criterion " << to_string(c) << ": " << r.message);
+      REQUIRE(r.ended);
+      CHECK(r.termination == Termination::ended);
+      CHECK(std::isfinite(r.restitution));
+      CHECK(r.restitution > 0.0);
+      CHECK(r.restitution <= 1.0);
+      CHECK(std::isfinite(r.duration));
+      CHECK(r.solver.steps < CollisionOptions{}.max_steps);
+      const auto it = reference().find({beta, to_string(c)});
+      if (it != reference().end() && beta >= 100) {
+        // Late overlap end: eps ~ 10.07 beta^-5, still right to 1e-6 relative.
+        CHECK(std::fabs(r.restitution / it->second.restitution - 1.0) <= 1e-6);
+        // The force end's time is ill-conditioned at large beta: in the overdamped creeping phase
+        // the force stays within rounding of zero (the motion is quasi-static), so only the
+        // overlap end's duration is held to 1e-6 here (docs/collision.md).
+        if (c == EndCriterion::overlap) {
+          CHECK(std::fabs(r.duration / it->second.duration - 1.0) <= 1e-6);
+        } else {
+          CHECK(std::fabs(r.duration / it->second.duration - 1.0) <= 1e-2);
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("restitution decreases monotonically with beta") {
+  CollisionSolver solver;
+  for (EndCriterion c : kBoth) {
+    double previous = 1.0 + 1e-15;
+    for (double lg = -6; lg <= 3.0001; lg += 0.125) {
+      const double eps = solver.solve(std::pow(10.0, lg), c).restitution;
+      INFO("log10 beta = " << lg << ", criterion " << to_string(c));
+      CHECK(eps < previous);
+      previous = eps;
+    }
+  }
+}
+
+TEST_CASE("a step limit is a reported outcome, not an error") {
+  CollisionOptions o;
+  o.max_steps = 20;
+  CollisionSolver solver(o);
+  const CollisionResult r = solver.solve(1.0, EndCriterion::overlap);
+  CHECK_FALSE(r.ended);
+  CHECK(r.termination == Termination::step_limit);
+  CHECK_THAT(r.message, Contains("max_steps = 20"));
+}
+
+TEST_CASE("options and beta are validated, naming the field") {
+  CollisionOptions o;
+  o.rel_tol = 0.5;
+  CHECK_THROWS_WITH(o.validate(), Contains("rel_tol = 0.5") && Contains("(1e-14, 1e-2]"));
+  o = {};
+  o.max_steps = 3;
+  CHECK_THROWS_WITH(o.validate(), Contains("max_steps = 3"));
+  CollisionSolver solver;
+  CHECK_THROWS_AS(solver.solve(-1.0, EndCriterion::overlap), InputError);
+  CHECK_THROWS_AS(solver.solve(std::nan(""), EndCriterion::force), InputError);
+}
+
+TEST_CASE("both methods agree with each other (independent integrators)") {
+  CollisionOptions a, b;
+  a.method = IntegrationMethod::adams;
+  b.method = IntegrationMethod::bdf;
+  a.rel_tol = b.rel_tol = 1e-11;
+  CollisionSolver sa(a), sb(b);
+  for (double beta : {0.01, 0.5, 5.0}) {
+    for (EndCriterion c : kBoth) {
+      CHECK(sa.solve(beta, c).restitution == Approx(sb.solve(beta, c).restitution).epsilon(1e-8));
+    }
+  }
+}
+
+TEST_CASE("SI conversion: duration = s_end tau0, max overlap = x_max xi0") {
+  const ElasticMaterial steel{2.06e11, 0.29, 7700.0, 2e-5};
+  const ContactPair p = make_contact(Body::sphere(steel, 0.1), Body::sphere(steel, 0.1));
+  CollisionSolver solver;
+  const PhysicalCollision c = collide(p, 1.0, EndCriterion::overlap, solver);
+  const CollisionResult r = solver.solve(c.scales.beta, EndCriterion::overlap);
+  CHECK(c.duration_s == Approx(r.duration * c.scales.tau0_s).epsilon(1e-15));
+  CHECK(c.max_overlap_m == Approx(r.max_overlap * c.scales.xi0_m).epsilon(1e-15));
+  CHECK(c.peak_force_n == Approx(r.peak_force * p.effective_mass_kg / c.scales.xi0_m).epsilon(1e-14));
+}
+
+TEST_CASE("physical extremes: radius ratio 1e-6, walls, speeds 1e-8..1e3 m/s, Y 1e5..1e12 Pa") {
+  CollisionSolver solver;
+  int cases = 0;
+  for (double Y : {1e5, 1e8, 1e12}) {
+    for (double ratio : {1.0, 1e-6}) {
+      for (bool wall : {false, true}) {
+        for (double g : {1e-8, 1e-3, 1.0, 1e3}) {
+          const ElasticMaterial m{Y, 0.3, 2000.0, 1e-5};
+          const Body a = Body::sphere(m, 0.01);
+          const Body b = wall ? Body::wall(m) : Body::sphere(m, 0.01 * ratio);
+          const ContactPair p = make_contact(a, b);
+          for (EndCriterion c : kBoth) {
+            const PhysicalCollision r = collide(p, g, c, solver);
+            INFO("Y = " << Y << ", ratio " << ratio << ", wall " << wall << ", g = " << g
+                        << ", beta = " << r.scales.beta << ": " << r.result.message);
+            CHECK(std::isfinite(r.scales.beta));
+            if (r.result.ended) {
+              CHECK(r.result.restitution >= 0.0);
+              CHECK(r.result.restitution <= 1.0);
+              CHECK(std::isfinite(r.duration_s));
+              CHECK(r.duration_s > 0.0);
+              CHECK(std::isfinite(r.max_overlap_m));
+              CHECK(std::isfinite(r.peak_force_n));
+            } else {
+              CHECK_FALSE(r.result.message.empty());
+            }
+            ++cases;
+          }
+        }
+      }
+    }
+  }
+  CHECK(cases == 96);
+}

@@ -23,7 +23,9 @@ enum class EndCriterion {
 enum class IntegrationMethod {
   adams,      ///< CVODE Adams-Moulton with fixed-point iteration: cheap for small beta
   bdf,        ///< CVODE BDF with Newton iteration and an analytic dense Jacobian: stiff, large beta
-  automatic,  ///< Adams below `CollisionOptions::bdf_from_beta(_force)`, BDF from there on
+  adams_then_bdf,  ///< Adams up to the turning point (maximum overlap), BDF after it
+  automatic,  ///< Adams below `CollisionOptions::bdf_from_beta(_force)`; above, adams_then_bdf
+              ///< for the overlap end and BDF for the force end
 };
 
 enum class Termination {
@@ -44,8 +46,9 @@ struct CollisionOptions {
   /// Absolute tolerance on the dimensionless states, in (0, 1e-2]; 0 selects rel_tol * 1e-3.
   double abs_tol = 0.0;
   IntegrationMethod method = IntegrationMethod::automatic;
-  /// For `automatic`: beta at and above which BDF is used for the overlap criterion, > 0.
-  double bdf_from_beta = 15.0;
+  /// For `automatic`: beta at and above which the overlap criterion switches from Adams to BDF at
+  /// the turning point (`adams_then_bdf`), > 0. Measured crossover: docs/PERFORMANCE.md.
+  double bdf_from_beta = 8.0;
   /// For `automatic`: the same for the force criterion, > 0.
   double bdf_from_beta_force = 1e4;
   /// Upper bound on integrator steps per collision, >= 10.

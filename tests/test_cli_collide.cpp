@@ -1,0 +1,115 @@
+// Golden tests of `grainscale collide` through the real binary.
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <string>
+
+#include "cli_runner.hpp"
+
+using grainscale::test::run_cli;
+using Catch::Matchers::Contains;
+
+namespace {
+const std::string kSteel =
+    "collide --youngs 20.6e10 --poisson 0.29 --density 7700 --damping 2e-5 --radius 0.1 --speed 1";
+}
+
+TEST_CASE("collide --json prints one document with both criteria and SI fields") {
+  const auto r = run_cli(kSteel + " --json");
+  REQUIRE(r.exit_code == 0);
+  const auto doc = nlohmann::json::parse(r.out);
+  REQUIRE(doc["results"].size() == 2);
+  for (const auto& res : doc["results"]) {
+    for (const char* key : {"criterion", "beta", "restitution", "duration_s", "max_overlap_m", "peak_force_n",
+                            "dissipated_fraction", "ended", "termination"}) {
+      CHECK(res.contains(key));
+    }
+    CHECK(res["dimensionless"].contains("duration"));
+    CHECK(res["dimensionless"].contains("max_overlap"));
+    CHECK(res["solver"].contains("steps"));
+    CHECK(res["solver"].contains("rhs_evals"));
+    CHECK(res["solver"]["rel_tol"].get<double>() == 1e-11);
+    CHECK(res["ended"].get<bool>());
+    // beta from Eq. 7 by hand: m_eff = (2/3) pi R^3 rho, kappa = (2/3) Y/(1-nu^2) sqrt(R/2).
+    const double pi = std::acos(-1.0);
+    const double m = 2.0 / 3.0 * pi * 1e-3 * 7700, kappa = 2.0 / 3.0 * 20.6e10 / (1 - 0.0841) * std::sqrt(0.05);
+    const double beta = 1.5 * std::pow(1.25, 0.6) * 2e-5 * std::pow(kappa / m, 0.4);
+    CHECK(res["beta"].get<double>() == Approx(beta).epsilon(1e-13));
+  }
+  CHECK(doc["results"][0]["criterion"] == "overlap");
+  CHECK(doc["results"][1]["criterion"] == "force");
+}
+
+TEST_CASE("collide --beta: dimensionless mode, SI fields null, one criterion flat") {
+  const auto r = run_cli("collide --beta 0 --criterion overlap --json");
+  REQUIRE(r.exit_code == 0);
+  const auto doc = nlohmann::json::parse(r.out);
+  CHECK(doc["criterion"] == "overlap");
+  CHECK(doc["restitution"].get<double>() == 1.0);
+  CHECK(doc["duration_s"].is_null());
+  CHECK(doc["max_overlap_m"].is_null());
+  // (4/5) B(2/5, 1/2)
+  const double s_end = 0.8 * std::tgamma(0.4) * std::tgamma(0.5) / std::tgamma(0.9);
+  CHECK(doc["dimensionless"]["duration"].get<double>() == Approx(s_end).epsilon(1e-9));
+}
+
+TEST_CASE("collide prints a readable table without --json") {
+  const auto r = run_cli(kSteel);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.out, Contains("restitution") && Contains("duration [s]") && Contains("overlap") &&
+                        Contains("force"));
+}
+
+TEST_CASE("collide --trajectory writes an SI CSV with units in the header") {
+  const std::string path = std::string(P_tmpdir) + "/gs_traj_test.csv";
+  const auto r = run_cli(kSteel + " --criterion force --trajectory " + path);
+  REQUIRE(r.exit_code == 0);
+  const std::string csv = grainscale::test::slurp(path);
+  CHECK(csv.rfind("criterion,time_s,overlap_m,overlap_rate_m_s,force_n\n", 0) == 0);
+  CHECK(std::count(csv.begin(), csv.end(), '\n') > 20);
+  std::remove(path.c_str());
+}
+
+TEST_CASE("collide --wall: sphere on a flat wall") {
+  const auto r = run_cli(kSteel + " --wall --criterion overlap --json");
+  REQUIRE(r.exit_code == 0);
+  const auto doc = nlohmann::json::parse(r.out);
+  CHECK(doc["contact"]["effective_radius_m"].get<double>() == 0.1);
+}
+
+TEST_CASE("bad input exits 2 and names the flag, the value and the allowed range") {
+  struct Case {
+    std::string args, must_contain;
+  };
+  const std::string base = "collide --youngs 2e11 --poisson 0.3 --density 7800 --damping 1e-5 --radius 0.01 --speed 1";
+  const Case cases[] = {
+      {"collide --youngs 2e11 --poisson 0.3 --density 7800 --damping 1e-5 --radius -0.01 --speed 1",
+       "--radius = -0.01 m is out of range: must be a finite number > 0"},
+      {"collide --youngs 2e11 --poisson 0.3 --density 7800 --damping 1e-5 --radius 0 --speed 1", "--radius = 0"},
+      {"collide --youngs 2e11 --poisson 0.3 --density -1 --damping 1e-5 --radius 0.01 --speed 1", "--density = -1"},
+      {"collide --youngs 0 --poisson 0.3 --density 7800 --damping 1e-5 --radius 0.01 --speed 1", "--youngs = 0"},
+      {"collide --youngs 2e11 --poisson 0.3 --density 7800 --damping 1e-5 --radius 0.01 --speed 0", "--speed = 0"},
+      {"collide --youngs 2e11 --poisson 0.5 --density 7800 --damping 1e-5 --radius 0.01 --speed 1",
+       "--poisson = 0.5 is out of range: must lie in (-1, 0.5)"},
+      {"collide --youngs 2e11 --poisson -1 --density 7800 --damping 1e-5 --radius 0.01 --speed 1", "--poisson = -1"},
+      {"collide --youngs 2e11 --poisson 0.3 --density 7800 --damping -1e-5 --radius 0.01 --speed 1",
+       "--damping = -1e-05 s is out of range: must be a finite number >= 0"},
+      {"collide --youngs abc --poisson 0.3 --density 7800 --damping 1e-5 --radius 0.01 --speed 1", "abc"},
+      {base + " --radius2 -1", "--radius2 = -1"},
+      {base + " --poisson2 0.7", "--poisson2 = 0.7"},
+      {base + " --rel-tol 1", "--rel-tol = 1 is out of range"},
+      {base + " --criterion sideways", "--criterion"},
+      {"collide --beta -2", "--beta = -2"},
+      {"collide --beta nan", "--beta = nan"},
+      {"collide --radius 0.1 --speed 1", "--youngs is required"},
+      {base + " --wall --radius2 0.1", "--radius2 cannot be combined with --wall"},
+      {"collide --youngs 2e11 --poisson 0.3 --density 7800 --radius 0.01 --speed 1", "--damping is required"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run_cli(c.args);
+    INFO(c.args << "\nstderr: " << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Contains(c.must_contain));
+  }
+}
