@@ -2,6 +2,8 @@ add_library(grainscale
   numeric_format.cpp
   contact.cpp
   collision.cpp
+  lammps.cpp
+  density_profile.cpp
 )
 add_library(grainscale::grainscale ALIAS grainscale)
 target_include_directories(grainscale

@@ -1,0 +1,109 @@
+#include "grainscale/density_profile.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "grainscale/error.hpp"
+
+namespace grainscale {
+namespace {
+
+struct MeanError {
+  double mean = 0.0, error = 0.0;
+};
+
+MeanError mean_error(const std::vector<double>& v, std::size_t begin, std::size_t end) {
+  MeanError r;
+  const std::size_t n = end - begin;
+  if (n == 0) return r;
+  for (std::size_t i = begin; i < end; ++i) r.mean += v[i];
+  r.mean /= static_cast<double>(n);
+  if (n < 2) return r;
+  double ss = 0.0;
+  for (std::size_t i = begin; i < end; ++i) ss += (v[i] - r.mean) * (v[i] - r.mean);
+  r.error = std::sqrt(ss / static_cast<double>(n - 1) / static_cast<double>(n));
+  return r;
+}
+
+}  // namespace
+
+DensityProfile average_profile(const std::vector<ChunkBlock>& all, long from_step, double bin_width_m,
+                               double height_scale, double speed_scale) {
+  std::vector<const ChunkBlock*> blocks;
+  for (const ChunkBlock& b : all) {
+    if (b.step > from_step) blocks.push_back(&b);
+  }
+  if (blocks.size() < 2) {
+    throw Error("only " + std::to_string(blocks.size()) +
+                " block(s) in the steady part of the run: at least 2 are needed for an error estimate");
+  }
+  const std::size_t bins = blocks.front()->packing_fraction.size();
+  DensityProfile p;
+  p.blocks = static_cast<int>(blocks.size());
+  for (std::size_t k = 0; k < bins; ++k) {
+    std::vector<double> v;
+    for (const ChunkBlock* b : blocks) v.push_back(b->packing_fraction.at(k));
+    const MeanError me = mean_error(v, 0, v.size());
+    p.height_m.push_back((k + 0.5) * bin_width_m * height_scale);
+    p.packing_fraction.push_back(me.mean);
+    p.error.push_back(me.error);
+  }
+  for (const ChunkBlock* b : blocks) {
+    double n = 0.0, vx = 0.0, moment = 0.0, mass = 0.0;
+    for (std::size_t k = 0; k < bins; ++k) {
+      n += b->count[k];
+      vx += b->vx_sum_m_s[k];
+      moment += b->packing_fraction[k] * (k + 0.5) * bin_width_m;
+      mass += b->packing_fraction[k];
+    }
+    p.block_flow_speed_m_s.push_back(n > 0 ? vx / n * speed_scale : 0.0);
+    p.block_mean_height_m.push_back(mass > 0 ? moment / mass * height_scale : 0.0);
+  }
+  // Drift: last third against first third of the steady window.
+  const std::size_t n = blocks.size(), third = std::max<std::size_t>(1, n / 3);
+  auto drift = [&](const std::vector<double>& v, double& d, double& e) {
+    const MeanError first = mean_error(v, 0, third), last = mean_error(v, n - third, n);
+    d = last.mean - first.mean;
+    e = std::hypot(first.error, last.error);
+  };
+  drift(p.block_mean_height_m, p.mean_height_drift_m, p.mean_height_drift_error_m);
+  drift(p.block_flow_speed_m_s, p.flow_speed_drift_m_s, p.flow_speed_drift_error_m_s);
+  return p;
+}
+
+ProfileComparison compare_profiles(const DensityProfile& a, const DensityProfile& b, double threshold) {
+  if (a.height_m.size() != b.height_m.size()) {
+    throw InputError("profiles have different bins (" + std::to_string(a.height_m.size()) + " and " +
+                     std::to_string(b.height_m.size()) + ")");
+  }
+  ProfileComparison c;
+  double sum_d2 = 0.0, sum_e2 = 0.0, chi2 = 0.0;
+  for (std::size_t k = 0; k < a.height_m.size(); ++k) {
+    if (std::fabs(a.height_m[k] - b.height_m[k]) > 1e-6 * std::max(1e-300, std::fabs(a.height_m[k]))) {
+      throw InputError("profiles have different bin heights at bin " + std::to_string(k));
+    }
+    if (a.packing_fraction[k] <= 0.0 && b.packing_fraction[k] <= 0.0) continue;
+    const double d = a.packing_fraction[k] - b.packing_fraction[k];
+    const double e2 = a.error[k] * a.error[k] + b.error[k] * b.error[k];
+    ++c.bins;
+    sum_d2 += d * d;
+    sum_e2 += e2;
+    // A bin with zero block-to-block variance in both runs (e.g. the frozen base region) carries
+    // no statistical information; the tiny floor keeps a real difference there visible.
+    chi2 += d * d / std::max(e2, 1e-12);
+    if (std::fabs(d) > c.max_abs_difference) {
+      c.max_abs_difference = std::fabs(d);
+      c.max_height_m = a.height_m[k];
+      c.error_at_max = std::sqrt(e2);
+    }
+  }
+  if (c.bins > 0) {
+    c.rms_difference = std::sqrt(sum_d2 / c.bins);
+    c.rms_error = std::sqrt(sum_e2 / c.bins);
+    c.chi2_per_bin = chi2 / c.bins;
+  }
+  c.agree = c.bins > 0 && c.chi2_per_bin <= threshold;
+  return c;
+}
+
+}  // namespace grainscale

@@ -1,0 +1,669 @@
+#include "grainscale/lammps.hpp"
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <limits>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "grainscale/contact.hpp"
+#include "grainscale/error.hpp"
+#include "numeric_format.hpp"
+
+namespace grainscale {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string num(double v) { return format_number(v); }
+
+void require(bool ok, const std::string& field, double value, const std::string& range) {
+  if (!ok) throw InputError(field + " = " + num(value) + " is out of range: " + range);
+}
+
+// splitmix64: a portable generator, so a seed gives the same deck on every platform
+// (std::uniform_real_distribution is implementation-defined).
+struct SplitMix64 {
+  unsigned long long state;
+  unsigned long long next() {
+    unsigned long long z = (state += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+  }
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1)
+};
+
+bool has(const GranularSystem& s, Effect e) { return s.effects.count(e) != 0; }
+
+double sphere_mass(double radius_m, double density) {
+  return 4.0 / 3.0 * kPi * radius_m * radius_m * radius_m * density;
+}
+
+ElasticMaterial elastic_of(const GranularMaterial& m, double damping_s) {
+  ElasticMaterial e;
+  e.youngs_modulus_pa = m.youngs_modulus_pa;
+  e.poisson_ratio = m.poisson_ratio;
+  e.density_kg_m3 = m.density_kg_m3;
+  e.damping_s = damping_s;
+  return e;
+}
+
+// A frozen base sphere: finite radius, infinite mass (LAMMPS uses m_eff = m_i against atoms of
+// the `fix freeze` group).
+Body frozen_sphere(const ElasticMaterial& m, double radius_m) {
+  Body b = Body::sphere(m, radius_m);
+  b.mass_kg = std::numeric_limits<double>::infinity();
+  return b;
+}
+
+struct Atom {
+  int type = 0;
+  double radius = 0.0, x = 0.0, y = 0.0, vx = 0.0, vy = 0.0;
+};
+
+std::vector<PlacedSphere> random_fill(const GranularSystem& s, double floor_y) {
+  SplitMix64 rng{s.seed};
+  const double rmax = s.mean_radius_m * (1.0 + s.radius_spread);
+  const double pitch = 2.2 * rmax;
+  const int cols = std::max(1, static_cast<int>(std::floor(s.length_m / pitch)));
+  const double sx = s.length_m / cols;
+  std::vector<PlacedSphere> out;
+  out.reserve(static_cast<std::size_t>(s.fill_count));
+  for (int i = 0; i < s.fill_count; ++i) {
+    const int row = i / cols, col = i % cols;
+    PlacedSphere p;
+    p.radius_m = s.mean_radius_m * (1.0 + s.radius_spread * (2.0 * rng.uniform() - 1.0));
+    // A small jitter (and a half-pitch shift every other row) so the packing is not a lattice.
+    p.x_m = (col + 0.5 + 0.5 * (row % 2)) * sx + 0.05 * rmax * (2.0 * rng.uniform() - 1.0);
+    if (p.x_m >= s.length_m) p.x_m -= s.length_m;
+    p.y_m = floor_y + 1.1 * rmax + row * pitch;
+    out.push_back(p);
+  }
+  return out;
+}
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) {
+    if (c == '\'') q += "'\\''";
+    else q += c;
+  }
+  return q + "'";
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string error_line_of_log(const std::string& log) {
+  std::istringstream in(log);
+  std::string line, found;
+  while (std::getline(in, line)) {
+    if (line.rfind("ERROR", 0) == 0) found = line;
+  }
+  return found;
+}
+
+}  // namespace
+
+const char* to_string(Effect e) {
+  switch (e) {
+    case Effect::gravity: return "gravity";
+    case Effect::hertz: return "hertz";
+    case Effect::viscoelastic: return "viscoelastic";
+    case Effect::coulomb_friction: return "coulomb_friction";
+    case Effect::rolling_friction: return "rolling_friction";
+    case Effect::cohesion_jkr: return "cohesion_jkr";
+  }
+  return "?";
+}
+
+Effect effect_from_string(const std::string& name, const std::string& field) {
+  for (Effect e : {Effect::gravity, Effect::hertz, Effect::viscoelastic, Effect::coulomb_friction,
+                   Effect::rolling_friction, Effect::cohesion_jkr}) {
+    if (name == to_string(e)) return e;
+  }
+  if (name == "stokes_drag" || name == "buoyancy") {
+    throw InputError(field + " = \"" + name +
+                     "\": this effect cannot be simulated with LAMMPS' pair_style granular here; "
+                     "allowed: gravity, hertz, viscoelastic, coulomb_friction, rolling_friction, cohesion_jkr");
+  }
+  throw InputError(field + " = \"" + name +
+                   "\" is not an effect; allowed: gravity, hertz, viscoelastic, coulomb_friction, "
+                   "rolling_friction, cohesion_jkr");
+}
+
+const char* to_string(Scaling s) { return s == Scaling::correct ? "correct" : "naive"; }
+
+void GranularSystem::validate() const {
+  if (!effects.count(Effect::hertz)) {
+    throw InputError("effects: \"hertz\" is required: LAMMPS' hertz/material is the contact model "
+                     "every other effect is added to");
+  }
+  const GranularMaterial& m = material;
+  require(std::isfinite(m.youngs_modulus_pa) && m.youngs_modulus_pa > 0, "material.youngs_modulus",
+          m.youngs_modulus_pa, "must be a finite number > 0 Pa");
+  require(std::isfinite(m.poisson_ratio) && m.poisson_ratio > -1 && m.poisson_ratio < 0.5,
+          "material.poisson_ratio", m.poisson_ratio, "must lie in (-1, 0.5)");
+  require(std::isfinite(m.density_kg_m3) && m.density_kg_m3 > 0, "material.density", m.density_kg_m3,
+          "must be a finite number > 0 kg/m^3");
+  require(std::isfinite(m.damping_s) && m.damping_s >= 0, "material.damping", m.damping_s,
+          "must be a finite number >= 0 s");
+  require(std::isfinite(m.friction_coefficient) && m.friction_coefficient >= 0, "material.friction",
+          m.friction_coefficient, "must be a finite number >= 0");
+  require(std::isfinite(m.rolling_friction_coefficient) && m.rolling_friction_coefficient >= 0,
+          "material.rolling_friction", m.rolling_friction_coefficient, "must be a finite number >= 0");
+  require(std::isfinite(m.surface_energy_j_m2) && m.surface_energy_j_m2 >= 0, "material.surface_energy",
+          m.surface_energy_j_m2, "must be a finite number >= 0 J/m^2");
+  require(std::isfinite(length_m) && length_m > 0, "length", length_m, "must be a finite number > 0 m");
+  require(std::isfinite(height_m) && height_m > 0, "height", height_m, "must be a finite number > 0 m");
+  for (double g : gravity_m_s2) require(std::isfinite(g), "gravity", g, "must be finite");
+  if (base == BaseKind::rough) {
+    require(std::isfinite(base_radius_m) && base_radius_m > 0, "base_radius", base_radius_m,
+            "must be a finite number > 0 m for a rough base");
+  }
+  if (spheres.empty()) {
+    require(fill_count >= 1 && fill_count <= 10000000, "particles.count", fill_count,
+            "must lie in [1, 1e7]");
+    require(std::isfinite(mean_radius_m) && mean_radius_m > 0, "particles.radius.mean", mean_radius_m,
+            "must be a finite number > 0 m");
+    require(std::isfinite(radius_spread) && radius_spread >= 0 && radius_spread <= 0.5,
+            "particles.radius.spread", radius_spread, "must lie in [0, 0.5]");
+  } else {
+    for (std::size_t i = 0; i < spheres.size(); ++i) {
+      const double r = spheres[i].radius_m;
+      require(std::isfinite(r) && r > 0, "spheres[" + std::to_string(i) + "].radius", r,
+              "must be a finite number > 0 m");
+    }
+  }
+}
+
+GranularSystem scale_system(const GranularSystem& s, double alpha, Scaling scaling) {
+  require(std::isfinite(alpha) && alpha > 0, "alpha", alpha, "must be a finite number > 0");
+  GranularSystem t = s;
+  const double lambda = std::sqrt(alpha);  // gravity unchanged: t' = sqrt(alpha) t
+  t.length_m *= alpha;
+  t.height_m *= alpha;
+  t.base_radius_m *= alpha;
+  t.mean_radius_m *= alpha;
+  for (PlacedSphere& p : t.spheres) {
+    p.x_m *= alpha;
+    p.y_m *= alpha;
+    p.radius_m *= alpha;
+    p.vx_m_s *= alpha / lambda;
+    p.vy_m_s *= alpha / lambda;
+  }
+  if (scaling == Scaling::correct) {
+    // DESIGN.md §3 with n = 1: K' = alpha K (rho, nu kept: Y' = alpha Y), A' = lambda A,
+    // mu' = mu, mu_r' = mu_r, gamma'/rho' = (alpha^3/lambda^2) gamma/rho = alpha^2 gamma/rho.
+    t.material.youngs_modulus_pa *= alpha * alpha / (lambda * lambda);
+    t.material.damping_s *= lambda;
+    t.material.surface_energy_j_m2 *= alpha * alpha * alpha / (lambda * lambda);
+  }
+  std::ostringstream label;
+  label << to_string(scaling) << " alpha=" << num(alpha);
+  t.label = label.str();
+  return t;
+}
+
+void RunOptions::validate() const {
+  require(std::isfinite(duration_s) && duration_s > 0, "duration", duration_s, "must be a finite number > 0 s");
+  require(std::isfinite(steady_from_s) && steady_from_s >= 0 && steady_from_s < duration_s, "steady_from",
+          steady_from_s, "must lie in [0, duration = " + num(duration_s) + " s)");
+  require(std::isfinite(steps_per_collision) && steps_per_collision >= 5, "steps_per_collision",
+          steps_per_collision, "must be a finite number >= 5");
+  require(std::isfinite(reference_impact_speed_m_s) && reference_impact_speed_m_s > 0,
+          "reference_impact_speed", reference_impact_speed_m_s, "must be a finite number > 0 m/s");
+  require(size_classes >= 1 && size_classes <= 64, "size_classes", size_classes, "must lie in [1, 64]");
+  require(std::isfinite(profile_bin_m) && profile_bin_m > 0, "profile_bin", profile_bin_m,
+          "must be a finite number > 0 m");
+  require(std::isfinite(profile_top_m) && profile_top_m > profile_bin_m, "profile_top", profile_top_m,
+          "must be a finite number > profile_bin = " + num(profile_bin_m) + " m");
+  require(std::isfinite(block_s) && block_s > 0, "block", block_s, "must be a finite number > 0 s");
+  require(std::isfinite(sample_s) && sample_s > 0 && sample_s <= block_s, "sample", sample_s,
+          "must lie in (0, block = " + num(block_s) + " s]");
+  require(progress_lines >= 1 && progress_lines <= 100000, "progress_lines", progress_lines,
+          "must lie in [1, 100000]");
+}
+
+RunOptions scaled_run_options(const RunOptions& o, double alpha) {
+  RunOptions t = o;
+  const double lambda = std::sqrt(alpha);
+  t.duration_s *= lambda;
+  t.steady_from_s *= lambda;
+  t.block_s *= lambda;
+  t.sample_s *= lambda;
+  t.reference_impact_speed_m_s *= alpha / lambda;
+  t.profile_bin_m *= alpha;
+  t.profile_top_m *= alpha;
+  return t;
+}
+
+LammpsDeck make_deck(const GranularSystem& s, const RunOptions& o) {
+  s.validate();
+  o.validate();
+  LammpsDeck deck;
+  const GranularMaterial& mat = s.material;
+  const bool viscoelastic = has(s, Effect::viscoelastic);
+  const double A = viscoelastic ? mat.damping_s : 0.0;
+  const double Y = mat.youngs_modulus_pa, nu = mat.poisson_ratio, rho = mat.density_kg_m3;
+  // E_eff of two bodies of this material, 1/E_eff = 2 (1-nu^2)/Y (DESIGN.md §2).
+  const double E_eff = Y / (2.0 * (1.0 - nu * nu));
+  // Mindlin tangential stiffness per contact radius, 8 G_eff, 1/G_eff = 2 * 2(2-nu)(1+nu)/Y.
+  const double kt_mindlin = 8.0 * Y / (4.0 * (2.0 - nu) * (1.0 + nu));
+
+  // --- particles ---------------------------------------------------------------------------
+  const double floor_y = s.base == BaseKind::rough ? 2.0 * s.base_radius_m : 0.0;
+  const std::vector<PlacedSphere> flowing = s.spheres.empty() ? random_fill(s, floor_y) : s.spheres;
+  double rmin = flowing.front().radius_m, rmax = rmin;
+  for (const PlacedSphere& p : flowing) {
+    rmin = std::min(rmin, p.radius_m);
+    rmax = std::max(rmax, p.radius_m);
+  }
+  if (s.spheres.empty()) {  // the classes span the distribution, not just the drawn sample
+    rmin = s.mean_radius_m * (1.0 - s.radius_spread);
+    rmax = s.mean_radius_m * (1.0 + s.radius_spread);
+  }
+  const int K = (rmax > rmin * (1.0 + 1e-12)) ? o.size_classes : 1;
+  const double width = (rmax - rmin) / K;
+  for (int c = 0; c < K; ++c) {
+    SizeClass sc;
+    sc.type = c + 1;
+    sc.radius_min_m = rmin + c * width;
+    sc.radius_max_m = (c + 1 == K) ? rmax : rmin + (c + 1) * width;
+    sc.reference_mass_kg =
+        std::sqrt(sphere_mass(sc.radius_min_m, rho) * sphere_mass(sc.radius_max_m, rho));
+    deck.classes.push_back(sc);
+  }
+  auto class_of = [&](double r) {
+    if (K == 1) return 0;
+    return std::clamp(static_cast<int>(std::floor((r - rmin) / width)), 0, K - 1);
+  };
+  std::vector<Atom> atoms;
+  for (const PlacedSphere& p : flowing) {
+    const int c = class_of(p.radius_m);
+    deck.classes[static_cast<std::size_t>(c)].count++;
+    atoms.push_back({c + 1, p.radius_m, p.x_m, p.y_m, p.vx_m_s, p.vy_m_s});
+  }
+  deck.flowing_count = static_cast<int>(atoms.size());
+  const int base_type = K + 1;
+  if (s.base == BaseKind::rough) {
+    // Touching frozen spheres: no gap a flowing sphere could fall through.
+    const int n = std::max(1, static_cast<int>(std::lround(s.length_m / (2.0 * s.base_radius_m))));
+    const double pitch = s.length_m / n;
+    for (int i = 0; i < n; ++i) atoms.push_back({base_type, s.base_radius_m, (i + 0.5) * pitch, s.base_radius_m, 0, 0});
+    deck.base_count = n;
+  }
+  const int ntypes = K + (s.base == BaseKind::rough ? 1 : 0);
+
+  // --- per-pair coefficients ----------------------------------------------------------------
+  auto pair_mass = [&](int ti, int tj) {  // reference m_eff of a type pair; tj = 0: wall
+    const double mi = deck.classes[static_cast<std::size_t>(ti - 1)].reference_mass_kg;
+    if (tj == 0 || tj == base_type) return mi;  // wall or frozen base: m_eff = m_i
+    const double mj = deck.classes[static_cast<std::size_t>(tj - 1)].reference_mass_kg;
+    return mi * mj / (mi + mj);
+  };
+  auto eta_n0 = [&](int ti, int tj) { return 2.0 * A * E_eff / pair_mass(ti, tj); };
+
+  // Restitution shift from binning, with grainscale's CollisionSolver (worst corner of the classes).
+  CollisionSolver solver;
+  const ElasticMaterial elastic = elastic_of(mat, A);
+  auto restitution = [&](const Body& a, const Body& b, double damping_s) {
+    const ContactPair pair = make_contact(a, b, damping_s);
+    PhysicalCollision pc = collide(pair, o.reference_impact_speed_m_s, o.criterion, solver);
+    return pc.result.ended ? pc.result.restitution : std::nan("");
+  };
+  auto partner = [&](int tj, double rj) {
+    if (tj == 0) return Body::wall(elastic);
+    if (tj == base_type) return frozen_sphere(elastic, s.base_radius_m);
+    return Body::sphere(elastic, rj);
+  };
+  auto shift_of = [&](int ti, int tj) {
+    BinningShift shift;
+    shift.type_i = ti;
+    shift.type_j = tj;
+    if (!viscoelastic || A == 0.0) return shift;
+    const SizeClass& ci = deck.classes[static_cast<std::size_t>(ti - 1)];
+    std::vector<double> rj_list{0.0};
+    if (tj != 0 && tj != base_type) {
+      const SizeClass& cj = deck.classes[static_cast<std::size_t>(tj - 1)];
+      rj_list = {cj.radius_min_m, cj.radius_max_m};
+    }
+    shift.max_abs_shift = -1.0;
+    for (double ri : {ci.radius_min_m, ci.radius_max_m}) {
+      for (double rj : rj_list) {
+        const Body a = Body::sphere(elastic, ri);
+        const Body b = partner(tj, rj);
+        const double m_true = make_contact(a, b).effective_mass_kg;
+        // LAMMPS damps with eta_n0 a m_eff_true: the A it realises is A m_true / m_ref.
+        const double A_binned = A * m_true / pair_mass(ti, tj);
+        const double e_exact = restitution(a, b, A), e_binned = restitution(a, b, A_binned);
+        const double d = std::fabs(e_binned - e_exact);
+        if (d > shift.max_abs_shift) {
+          shift.max_abs_shift = d;
+          shift.restitution_exact = e_exact;
+          shift.restitution_binned = e_binned;
+        }
+      }
+    }
+    return shift;
+  };
+
+  // --- timestep: the shortest collision (smallest spheres) at the reference speed -----------
+  {
+    const Body small = Body::sphere(elastic, rmin);
+    double shortest = collide(make_contact(small, small, A), o.reference_impact_speed_m_s, o.criterion, solver).duration_s;
+    if (s.base != BaseKind::none) {
+      const Body other = s.base == BaseKind::rough ? frozen_sphere(elastic, s.base_radius_m) : Body::wall(elastic);
+      shortest = std::min(shortest, collide(make_contact(small, other, A), o.reference_impact_speed_m_s,
+                                            o.criterion, solver).duration_s);
+    }
+    if (!(std::isfinite(shortest) && shortest > 0)) {
+      throw SolverError("cannot choose the timestep: the reference collision did not end");
+    }
+    deck.shortest_collision_s = shortest;
+    deck.timestep_s = shortest / o.steps_per_collision;
+  }
+  deck.sample_steps = std::max(1L, std::lround(o.sample_s / deck.timestep_s));
+  const long nrepeat = std::max(1L, std::lround(o.block_s / deck.timestep_s / deck.sample_steps));
+  deck.block_steps = nrepeat * deck.sample_steps;
+  const long blocks = static_cast<long>(std::ceil(o.duration_s / (deck.block_steps * deck.timestep_s) - 1e-9));
+  deck.steps = std::max(1L, blocks) * deck.block_steps;
+
+  // --- the deck ------------------------------------------------------------------------------
+  std::ostringstream in;
+  in.precision(17);
+  in << "# grainscale LAMMPS deck: " << s.label << "\n"
+     << "# Generated by grainscale for LAMMPS 29Sep2021 (Debian 20220106), GRANULAR package.\n"
+     << "# effects:";
+  for (Effect e : s.effects) in << ' ' << to_string(e);
+  in << "\n# end of collision: " << to_string(o.criterion)
+     << (o.criterion == EndCriterion::force ? " (limit_damping: no attractive normal force)\n"
+                                            : " (the normal force may turn attractive until the overlap returns to zero)\n")
+     << "# timestep = shortest collision (" << num(deck.shortest_collision_s) << " s at "
+     << num(o.reference_impact_speed_m_s) << " m/s) / " << num(o.steps_per_collision) << "\n"
+     << "units si\ndimension 2\natom_style sphere\n"
+     << "boundary " << (s.periodic_x ? "p" : "m") << " m p\n"
+     << "processors * 1 1\ncomm_modify vel yes\n"
+     << "read_data " << kDeckData << "\n";
+  in << "group flow type 1:" << K << "\n";
+  for (int c = 1; c <= K; ++c) in << "group class" << c << " type " << c << "\n";
+  if (s.base == BaseKind::rough) in << "group base type " << base_type << "\n";
+
+  // The pieces of one pair_coeff / wall/gran line, ONLY for the listed effects.
+  auto contact_args = [&](int ti, int tj, double E_arg, bool wall) {
+    std::ostringstream a;
+    a.precision(17);
+    const double eta = eta_n0(ti, tj);
+    if (has(s, Effect::cohesion_jkr)) {
+      a << "jkr " << E_arg << ' ' << eta << ' ' << nu << ' ' << mat.surface_energy_j_m2;
+    } else {
+      a << "hertz/material " << E_arg << ' ' << eta << ' ' << nu;
+    }
+    if (viscoelastic) a << " damping viscoelastic";
+    if (has(s, Effect::coulomb_friction)) {
+      // Mindlin with explicit 8 G_eff (fix wall/gran's NULL rule in this version is wrong too);
+      // tangential damping = normal damping (x_gamma_t = 1).
+      a << " tangential mindlin " << kt_mindlin << " 1.0 " << mat.friction_coefficient;
+    } else {
+      // LAMMPS requires a tangential model: the no-friction form (no damping, mu = 0).
+      a << " tangential linear_nohistory 0.0 0.0";
+    }
+    if (has(s, Effect::rolling_friction)) {
+      const SizeClass& ci = deck.classes[static_cast<std::size_t>(ti - 1)];
+      const double r_mid = 0.5 * (ci.radius_min_m + ci.radius_max_m);
+      const double r_ref = wall ? r_mid : 0.5 * r_mid;  // R_eff of the pair, roughly
+      // k_roll = E_eff R, gamma_roll = 2 A E_eff R: both scale like the contact forces.
+      a << " rolling sds " << E_eff * r_ref << ' ' << 2.0 * A * E_eff * r_ref << ' '
+        << mat.rolling_friction_coefficient;
+    }
+    if (o.criterion == EndCriterion::force) a << " limit_damping";
+    return a.str();
+  };
+
+  in << "pair_style granular\n";
+  in << "# eta_n0 = 2 A E_eff / m_eff per type pair (m_eff from the class reference masses)\n";
+  for (int i = 1; i <= K; ++i) {
+    for (int j = i; j <= K; ++j) in << "pair_coeff " << i << ' ' << j << ' ' << contact_args(i, j, Y, false) << "\n";
+    if (s.base == BaseKind::rough) {
+      in << "pair_coeff " << i << ' ' << base_type << ' ' << contact_args(i, base_type, Y, false) << "\n";
+    }
+  }
+  if (s.base == BaseKind::rough) {
+    // Frozen against frozen: never integrated, the force is discarded by fix freeze.
+    in << "pair_coeff " << base_type << ' ' << base_type << " hertz/material " << Y << " 0.0 " << nu
+       << " tangential linear_nohistory 0.0 0.0\n";
+  }
+  const double skin = 0.5 * rmin;
+  in << "neighbor " << skin << " bin\nneigh_modify delay 0 every 1 check yes\n";
+  if (s.base == BaseKind::rough) in << "fix freeze base freeze\n";
+  in << "fix integrate flow nve/sphere\nfix planar all enforce2d\n";
+  if (s.base == BaseKind::flat_wall) {
+    const double E_wall = kCompensateWallModulus ? Y / (1.0 + nu) : Y;
+    in << "# fix wall/gran of LAMMPS 29Sep2021 computes E_eff = E/(2(1-nu)) for hertz/material (and\n"
+          "# jkr); the correct one-material value is E/(2(1-nu^2)), so the wall is given E/(1+nu) = "
+       << E_wall << " Pa.\n"
+       << "# The wall has m_eff = m and R_eff = R: one fix per size class, each with its own eta_n0.\n";
+    for (int c = 1; c <= K; ++c) {
+      in << "fix wall" << c << " class" << c << " wall/gran granular " << contact_args(c, 0, E_wall, true)
+         << " yplane 0.0 NULL\n";
+    }
+  }
+  if (has(s, Effect::gravity)) {
+    const double g = std::hypot(s.gravity_m_s2[0], s.gravity_m_s2[1]);
+    if (g > 0) {
+      in << "fix gravity flow gravity " << g << " vector " << s.gravity_m_s2[0] / g << ' '
+         << s.gravity_m_s2[1] / g << " 0.0\n";
+    }
+  }
+  in << "timestep " << deck.timestep_s << "\n";
+  // Density profile: packing fraction per bin (sum of pi r^2 over the bin area), flow velocity.
+  const double bin_area = s.length_m * o.profile_bin_m;
+  // (atom-style variables of this version cannot read `radius` directly: via property/atom)
+  in << "compute radius flow property/atom radius\n"
+     << "variable phi atom PI*c_radius*c_radius/" << bin_area << "\n"
+     << "compute bins flow chunk/atom bin/1d y 0.0 " << o.profile_bin_m << " bound y 0.0 " << o.profile_top_m
+     << " units box discard yes nchunk once\n"
+     << "fix profile flow ave/chunk " << deck.sample_steps << ' ' << nrepeat << ' ' << deck.block_steps
+     << " bins v_phi vx norm none ave one file " << kDeckProfile << "\n";
+  const long thermo_every = std::max(1L, deck.steps / o.progress_lines);
+  in << "thermo_style custom step time ke\nthermo_modify norm no flush yes\nthermo " << thermo_every << "\n"
+     << "run " << deck.steps << "\n"
+     << "write_dump flow custom " << kDeckFinalDump << " id type radius mass x y vx vy modify sort id format float %.17g\n";
+  deck.input = in.str();
+
+  // --- binning report --------------------------------------------------------------------------
+  for (int i = 1; i <= K; ++i) {
+    for (int j = i; j <= K; ++j) deck.binning_shifts.push_back(shift_of(i, j));
+    if (s.base == BaseKind::rough) deck.binning_shifts.push_back(shift_of(i, base_type));
+    if (s.base == BaseKind::flat_wall) deck.binning_shifts.push_back(shift_of(i, 0));
+  }
+  for (const BinningShift& b : deck.binning_shifts) deck.max_binning_shift = std::max(deck.max_binning_shift, b.max_abs_shift);
+  if (viscoelastic && K > 1) {
+    deck.notes.push_back("radii binned into " + std::to_string(K) +
+                         " size classes: eta_n0 per class pair uses reference masses; largest restitution shift " +
+                         num(deck.max_binning_shift) + " at " + num(o.reference_impact_speed_m_s) + " m/s");
+  }
+  if (has(s, Effect::cohesion_jkr)) {
+    deck.notes.push_back("cohesion_jkr: the timestep is chosen from the Hertz collision (JKR ignored)");
+  }
+
+  // --- data file ---------------------------------------------------------------------------------
+  double top = s.height_m;
+  for (const Atom& a : atoms) top = std::max(top, a.y + 2.0 * a.radius);
+  double xlo = 0.0, xhi = s.length_m;
+  if (!s.periodic_x) {
+    for (const Atom& a : atoms) {
+      xlo = std::min(xlo, a.x - 2.0 * a.radius);
+      xhi = std::max(xhi, a.x + 2.0 * a.radius);
+    }
+  }
+  double ylo = 0.0;
+  for (const Atom& a : atoms) ylo = std::min(ylo, a.y - 2.0 * a.radius);
+  std::ostringstream data;
+  data.precision(17);
+  data << "LAMMPS data file: grainscale " << s.label << "\n\n"
+       << atoms.size() << " atoms\n" << ntypes << " atom types\n\n"
+       << xlo << ' ' << xhi << " xlo xhi\n" << ylo << ' ' << top << " ylo yhi\n"
+       << -rmax << ' ' << rmax << " zlo zhi\n\nAtoms # sphere\n\n";
+  for (std::size_t i = 0; i < atoms.size(); ++i) {
+    const Atom& a = atoms[i];
+    data << i + 1 << ' ' << a.type << ' ' << 2.0 * a.radius << ' ' << rho << ' ' << a.x << ' ' << a.y << " 0\n";
+  }
+  data << "\nVelocities\n\n";
+  for (std::size_t i = 0; i < atoms.size(); ++i) {
+    data << i + 1 << ' ' << atoms[i].vx << ' ' << atoms[i].vy << " 0 0 0 0\n";
+  }
+  deck.data = data.str();
+  return deck;
+}
+
+void write_deck(const LammpsDeck& deck, const std::string& directory) {
+  if (::mkdir(directory.c_str(), 0777) != 0 && errno != EEXIST) {
+    throw Error("cannot create directory " + directory + ": " + std::strerror(errno));
+  }
+  for (const auto& [name, content] : {std::pair<const char*, const std::string*>{kDeckInput, &deck.input},
+                                      {kDeckData, &deck.data}}) {
+    const std::string path = directory + "/" + name;
+    std::ofstream out(path, std::ios::trunc);
+    out << *content;
+    if (!out) throw Error("cannot write " + path);
+  }
+}
+
+std::string find_executable(const std::string& name) {
+  if (name.find('/') != std::string::npos) return ::access(name.c_str(), X_OK) == 0 ? name : "";
+  const char* path = std::getenv("PATH");
+  std::istringstream dirs(path ? path : "/usr/bin:/bin");
+  std::string dir;
+  while (std::getline(dirs, dir, ':')) {
+    const std::string candidate = (dir.empty() ? "." : dir) + "/" + name;
+    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  return "";
+}
+
+LammpsRunResult run_lammps(const std::string& directory, const LammpsDeck& deck, const LammpsRunner& runner) {
+  if (runner.ranks < 1) throw InputError("--ranks = " + std::to_string(runner.ranks) + " is out of range: must be >= 1");
+  const std::string lmp = find_executable(runner.lmp);
+  if (lmp.empty()) {
+    throw Error("LAMMPS executable '" + runner.lmp +
+                "' not found on PATH: install Debian's package with `sudo apt-get install lammps` "
+                "(it provides lmp with the GRANULAR package and OpenMPI's mpirun), or run "
+                "`grainscale simulate --export DIR` and run the decks elsewhere");
+  }
+  std::string command = "cd " + quote(directory) + " && ";
+  if (runner.ranks > 1) {
+    const std::string mpirun = find_executable(runner.mpirun);
+    if (mpirun.empty()) {
+      throw Error("'" + runner.mpirun + "' not found on PATH: install `sudo apt-get install openmpi-bin` "
+                  "(a dependency of Debian's lammps package) or use --ranks 1");
+    }
+    command += quote(mpirun) + " -np " + std::to_string(runner.ranks);
+    if (::geteuid() == 0) command += " --allow-run-as-root --oversubscribe";
+    command += " ";
+  }
+  command += quote(lmp) + " -nocite -echo none -in " + kDeckInput + " -log " + kDeckLog + " 2>&1";
+
+  LammpsRunResult result;
+  result.command = command;
+  const auto start = std::chrono::steady_clock::now();
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (!pipe) throw Error("cannot start LAMMPS: " + command + ": " + std::strerror(errno));
+  std::string tail;  // last lines of the output, for the error message
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, pipe)) {
+    const std::string line = buf;
+    tail += line;
+    if (tail.size() > 8192) tail.erase(0, tail.size() - 8192);
+    if (runner.progress) {
+      std::istringstream ls(line);
+      long step = 0;
+      double t = 0, ke = 0;
+      std::string rest;
+      if ((ls >> step >> t >> ke) && !(ls >> rest) && deck.steps > 0) {
+        runner.progress(std::min(1.0, static_cast<double>(step) / deck.steps));
+      }
+    }
+  }
+  const int status = ::pclose(pipe);
+  result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (status != 0) {
+    std::string reason = error_line_of_log(read_text(directory + "/" + kDeckLog));
+    if (reason.empty()) reason = error_line_of_log(tail);
+    if (reason.empty()) reason = "exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : status) +
+                                 "; last output:\n" + tail;
+    throw Error("LAMMPS failed in " + directory + ": " + reason);
+  }
+  return result;
+}
+
+std::vector<ChunkBlock> read_profile_blocks(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error("cannot read the LAMMPS profile " + path + " (did the run finish?)");
+  std::vector<ChunkBlock> blocks;
+  std::string line;
+  long rows_left = 0;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::vector<double> v;
+    double x;
+    while (ls >> x) v.push_back(x);
+    if (rows_left == 0) {
+      if (v.size() != 3) throw Error(path + ":" + std::to_string(line_no) + ": expected 'step chunks count'");
+      ChunkBlock b;
+      b.step = static_cast<long>(v[0]);
+      rows_left = static_cast<long>(v[1]);
+      blocks.push_back(b);
+    } else {
+      if (v.size() != 5) throw Error(path + ":" + std::to_string(line_no) + ": expected 'chunk coord count phi vx'");
+      blocks.back().count.push_back(v[2]);
+      blocks.back().packing_fraction.push_back(v[3]);
+      blocks.back().vx_sum_m_s.push_back(v[4]);
+      --rows_left;
+    }
+  }
+  if (rows_left != 0) throw Error(path + ": the last block is incomplete");
+  return blocks;
+}
+
+std::vector<FinalAtom> read_final_dump(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error("cannot read the final LAMMPS dump " + path);
+  std::string line;
+  bool atoms = false;
+  std::vector<FinalAtom> out;
+  while (std::getline(in, line)) {
+    if (line.rfind("ITEM: ATOMS", 0) == 0) {
+      atoms = true;
+      continue;
+    }
+    if (line.rfind("ITEM:", 0) == 0) {
+      atoms = false;
+      continue;
+    }
+    if (!atoms) continue;
+    std::istringstream ls(line);
+    FinalAtom a;
+    if (ls >> a.id >> a.type >> a.radius_m >> a.mass_kg >> a.x_m >> a.y_m >> a.vx_m_s >> a.vy_m_s) out.push_back(a);
+  }
+  return out;
+}
+
+}  // namespace grainscale
