@@ -1,0 +1,380 @@
+// grainscale simulate: verify the scaling laws by simulation on LAMMPS (the paper's Fig. 2).
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli_support.hpp"
+#include "commands.hpp"
+#include "grainscale/density_profile.hpp"
+#include "grainscale/error.hpp"
+#include "grainscale/lammps.hpp"
+#include "simulate_scene.hpp"
+
+namespace grainscale::cli {
+namespace {
+
+struct SimulateArgs {
+  std::string scene;
+  std::vector<double> alphas;
+  std::string scaling = "both";
+  std::vector<std::string> cases;
+  std::optional<double> duration;
+  int ranks = 1;
+  std::string export_dir;
+  std::string workdir;
+  std::string svg;
+  std::string lmp = "lmp";
+  std::optional<int> size_classes;
+  std::optional<double> steps_per_collision;
+  bool json = false;
+};
+
+struct Case {
+  Scaling scaling = Scaling::correct;
+  double alpha = 1.0;
+  bool original = false;
+  std::string label;
+  std::string dir;
+};
+
+std::string case_label(const Case& c) {
+  if (c.original) return "original";
+  return std::string(to_string(c.scaling)) + " alpha=" + short_number(c.alpha, 8);
+}
+
+std::string dir_name(const Case& c) {
+  if (c.original) return "original";
+  std::string a = short_number(c.alpha, 8);
+  for (char& ch : a) {
+    if (ch == '/' || ch == ' ') ch = '_';
+  }
+  return std::string(to_string(c.scaling)) + "_alpha_" + a;
+}
+
+std::vector<Case> cases_of(const SimulateArgs& a, double scene_alpha) {
+  std::vector<Case> out;
+  Case original;
+  original.original = true;
+  out.push_back(original);
+  auto add = [&](Scaling s, double alpha) {
+    for (const Case& c : out) {
+      if (!c.original && c.scaling == s && c.alpha == alpha) return;
+    }
+    Case c;
+    c.scaling = s;
+    c.alpha = alpha;
+    out.push_back(c);
+  };
+  std::vector<double> alphas = a.alphas;
+  if (alphas.empty() && a.cases.empty()) alphas.push_back(scene_alpha);
+  for (double alpha : alphas) {
+    if (!(std::isfinite(alpha) && alpha > 0 && alpha != 1.0 && alpha >= 1e-4 && alpha <= 1e4)) {
+      throw InputError("--alpha = " + short_number(alpha, 17) +
+                       " is out of range: must lie in [1e-4, 1e4] and differ from 1 (the original is always run)");
+    }
+    if (a.scaling != "naive") add(Scaling::correct, alpha);
+    if (a.scaling != "correct") add(Scaling::naive, alpha);
+  }
+  for (const std::string& spec : a.cases) {
+    const auto colon = spec.find(':');
+    const std::string mode = spec.substr(0, colon);
+    double alpha = 0.0;
+    bool ok = colon != std::string::npos && (mode == "correct" || mode == "naive");
+    if (ok) {
+      try {
+        std::size_t used = 0;
+        alpha = std::stod(spec.substr(colon + 1), &used);
+        ok = used == spec.size() - colon - 1 && std::isfinite(alpha) && alpha >= 1e-4 && alpha <= 1e4 && alpha != 1.0;
+      } catch (const std::exception&) {
+        ok = false;
+      }
+    }
+    if (!ok) {
+      throw InputError("--case = \"" + spec +
+                       "\" is invalid: must be correct:ALPHA or naive:ALPHA with ALPHA in [1e-4, 1e4], not 1");
+    }
+    add(mode == "correct" ? Scaling::correct : Scaling::naive, alpha);
+  }
+  for (Case& c : out) c.label = case_label(c);
+  return out;
+}
+
+struct CaseResult {
+  Case spec;
+  LammpsDeck deck;
+  LammpsRunResult run;
+  DensityProfile profile;
+  bool ran = false;
+};
+
+// ---- SVG plot, in the manner of the paper's Fig. 2: packing fraction against height ----------
+std::string svg_plot(const std::string& title, const std::vector<CaseResult>& results) {
+  const double W = 720, H = 460, left = 70, right = 200, top = 40, bottom = 55;
+  const double pw = W - left - right, ph = H - top - bottom;
+  double hmax = 0.0, phimax = 0.0;
+  for (const CaseResult& r : results) {
+    for (std::size_t k = 0; k < r.profile.height_m.size(); ++k) {
+      if (r.profile.packing_fraction[k] > 1e-4) hmax = std::max(hmax, r.profile.height_m[k]);
+      phimax = std::max(phimax, r.profile.packing_fraction[k] + r.profile.error[k]);
+    }
+  }
+  hmax = hmax > 0 ? hmax * 1.1 : 1.0;
+  phimax = phimax > 0 ? std::ceil(phimax * 10.0) / 10.0 : 1.0;
+  auto X = [&](double h) { return left + pw * h / hmax; };
+  auto Y = [&](double phi) { return top + ph * (1.0 - phi / phimax); };
+  const char* colours[] = {"#000000", "#1f77b4", "#2ca02c", "#d62728", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2"};
+  std::ostringstream s;
+  s.precision(5);
+  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" viewBox=\"0 0 " << W
+    << ' ' << H << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
+    << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+    << "<text x=\"" << left << "\" y=\"22\" font-size=\"14\">" << title << "</text>\n"
+    << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << pw << "\" height=\"" << ph
+    << "\" fill=\"none\" stroke=\"black\"/>\n";
+  for (int i = 0; i <= 5; ++i) {
+    const double h = hmax * i / 5, phi = phimax * i / 5;
+    s << "<line x1=\"" << X(h) << "\" y1=\"" << top + ph << "\" x2=\"" << X(h) << "\" y2=\"" << top + ph + 5
+      << "\" stroke=\"black\"/><text x=\"" << X(h) << "\" y=\"" << top + ph + 18 << "\" text-anchor=\"middle\">"
+      << short_number(h, 3) << "</text>\n";
+    s << "<line x1=\"" << left - 5 << "\" y1=\"" << Y(phi) << "\" x2=\"" << left << "\" y2=\"" << Y(phi)
+      << "\" stroke=\"black\"/><text x=\"" << left - 8 << "\" y=\"" << Y(phi) + 4 << "\" text-anchor=\"end\">"
+      << short_number(phi, 3) << "</text>\n";
+  }
+  s << "<text x=\"" << left + pw / 2 << "\" y=\"" << H - 15
+    << "\" text-anchor=\"middle\">height above the base / alpha [m]</text>\n"
+    << "<text x=\"18\" y=\"" << top + ph / 2 << "\" transform=\"rotate(-90 18 " << top + ph / 2
+    << ")\" text-anchor=\"middle\">packing fraction</text>\n";
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    const CaseResult& r = results[i];
+    const char* c = colours[i % 8];
+    const bool naive = !r.spec.original && r.spec.scaling == Scaling::naive;
+    s << "<polyline fill=\"none\" stroke=\"" << c << "\" stroke-width=\"1.6\""
+      << (naive ? " stroke-dasharray=\"6 3\"" : "") << " points=\"";
+    for (std::size_t k = 0; k < r.profile.height_m.size(); ++k) {
+      if (r.profile.height_m[k] > hmax) break;
+      s << X(r.profile.height_m[k]) << ',' << Y(r.profile.packing_fraction[k]) << ' ';
+    }
+    s << "\"/>\n";
+    for (std::size_t k = 0; k < r.profile.height_m.size(); ++k) {  // error bars
+      if (r.profile.height_m[k] > hmax) break;
+      const double p = r.profile.packing_fraction[k], e = r.profile.error[k];
+      s << "<line x1=\"" << X(r.profile.height_m[k]) << "\" y1=\"" << Y(p - e) << "\" x2=\""
+        << X(r.profile.height_m[k]) << "\" y2=\"" << Y(p + e) << "\" stroke=\"" << c << "\"/>\n";
+    }
+    const double ly = top + 15 + 20 * i;
+    s << "<line x1=\"" << left + pw + 15 << "\" y1=\"" << ly << "\" x2=\"" << left + pw + 45 << "\" y2=\"" << ly
+      << "\" stroke=\"" << c << "\" stroke-width=\"1.6\"" << (naive ? " stroke-dasharray=\"6 3\"" : "")
+      << "/><text x=\"" << left + pw + 50 << "\" y=\"" << ly + 4 << "\">" << r.spec.label << "</text>\n";
+  }
+  s << "</svg>\n";
+  return s.str();
+}
+
+nlohmann::json comparison_json(const ProfileComparison& c) {
+  return {{"bins", c.bins},
+          {"max_abs_difference", c.max_abs_difference},
+          {"max_at_height_m", c.max_height_m},
+          {"error_at_max", c.error_at_max},
+          {"rms_difference", c.rms_difference},
+          {"rms_error", c.rms_error},
+          {"chi2_per_bin", c.chi2_per_bin},
+          {"agree_within_error", c.agree}};
+}
+
+void run_simulate(const SimulateArgs& a) {
+  SimulationScene scene = read_simulation_scene(a.scene);
+  if (a.duration) {
+    require_positive("--duration", *a.duration, "s");
+    const double frac = scene.run.steady_from_s / scene.run.duration_s;
+    scene.run.duration_s = *a.duration;
+    scene.run.steady_from_s = frac * *a.duration;
+  }
+  if (a.size_classes) {
+    if (*a.size_classes < 1 || *a.size_classes > 64) {
+      throw InputError("--size-classes = " + std::to_string(*a.size_classes) + " is out of range: must lie in [1, 64]");
+    }
+    scene.run.size_classes = *a.size_classes;
+  }
+  if (a.steps_per_collision) {
+    if (!(*a.steps_per_collision >= 5 && *a.steps_per_collision <= 1e7)) {
+      throw InputError("--steps-per-collision = " + short_number(*a.steps_per_collision, 17) +
+                       " is out of range: must lie in [5, 1e7]");
+    }
+    scene.run.steps_per_collision = *a.steps_per_collision;
+  }
+  if (a.ranks < 1 || a.ranks > 4096) {
+    throw InputError("--ranks = " + std::to_string(a.ranks) + " is out of range: must lie in [1, 4096]");
+  }
+  std::vector<Case> cases = cases_of(a, scene.alpha);
+  const bool export_only = !a.export_dir.empty();
+  const std::string root = export_only ? a.export_dir : (a.workdir.empty() ? "simulate-" + scene.name : a.workdir);
+  write_deck(LammpsDeck{}, root);  // creates the directory (empty deck files are overwritten below)
+  std::remove((root + "/" + kDeckInput).c_str());
+  std::remove((root + "/" + kDeckData).c_str());
+
+  std::vector<CaseResult> results;
+  for (Case& c : cases) {
+    CaseResult r;
+    r.spec = c;
+    const GranularSystem sys = c.original ? scene.system : scale_system(scene.system, c.alpha, c.scaling);
+    const RunOptions opts = c.original ? scene.run : scaled_run_options(scene.run, c.alpha);
+    r.deck = make_deck(sys, opts);
+    c.dir = root + "/" + dir_name(c);
+    r.spec.dir = c.dir;
+    write_deck(r.deck, c.dir);
+    results.push_back(std::move(r));
+  }
+  if (export_only) {
+    std::string script = "#!/bin/sh\n# Runs every deck of this export; each writes " + std::string(kDeckProfile) +
+                         " into its directory.\nset -e\ncd \"$(dirname \"$0\")\"\n";
+    for (const CaseResult& r : results) {
+      script += "(cd " + dir_name(r.spec) + " && ${MPIRUN:-mpirun -np " + std::to_string(a.ranks) + "} lmp -in " +
+                kDeckInput + " -log " + kDeckLog + ")\n";
+    }
+    write_file_atomically(root + "/run_all.sh", script);
+    if (a.json) {
+      nlohmann::json doc;
+      doc["export_dir"] = root;
+      doc["decks"] = nlohmann::json::array();
+      for (const CaseResult& r : results) {
+        doc["decks"].push_back({{"case", r.spec.label}, {"dir", r.spec.dir}, {"timestep_s", r.deck.timestep_s},
+                                {"steps", r.deck.steps}});
+      }
+      print_json(doc);
+    } else {
+      std::cout << "Exported " << results.size() << " LAMMPS decks to " << root << " (run_all.sh runs them):\n";
+      for (const CaseResult& r : results) {
+        std::cout << "  " << r.spec.dir << "  (" << r.deck.steps << " steps of " << short_number(r.deck.timestep_s)
+                  << " s)\n";
+      }
+    }
+    return;
+  }
+
+  LammpsRunner runner;
+  runner.ranks = a.ranks;
+  runner.lmp = a.lmp;
+  for (CaseResult& r : results) {
+    int last_decile = -1;
+    runner.progress = [&](double f) {
+      const int decile = static_cast<int>(f * 10.0);
+      if (decile != last_decile) {
+        last_decile = decile;
+        std::cerr << "simulate: [" << r.spec.label << "] " << decile * 10 << " %\n";
+      }
+    };
+    std::cerr << "simulate: [" << r.spec.label << "] " << r.deck.flowing_count << " particles, " << r.deck.steps
+              << " steps of " << short_number(r.deck.timestep_s) << " s on " << a.ranks << " rank(s)\n";
+    r.run = run_lammps(r.spec.dir, r.deck, runner);
+    r.ran = true;
+    const double alpha = r.spec.original ? 1.0 : r.spec.alpha;
+    const RunOptions opts = r.spec.original ? scene.run : scaled_run_options(scene.run, alpha);
+    const long from_step = static_cast<long>(std::floor(opts.steady_from_s / r.deck.timestep_s + 1e-6));
+    r.profile = average_profile(read_profile_blocks(r.spec.dir + "/" + kDeckProfile), from_step, opts.profile_bin_m,
+                                1.0 / alpha, 1.0 / std::sqrt(alpha));
+    std::cerr << "simulate: [" << r.spec.label << "] done in " << short_number(r.run.wall_time_s, 4) << " s\n";
+  }
+  const CaseResult& original = results.front();
+  std::vector<ProfileComparison> comparisons;
+  for (std::size_t i = 1; i < results.size(); ++i) comparisons.push_back(compare_profiles(results[i].profile, original.profile));
+
+  const std::string svg_path = a.svg.empty() ? root + "/profiles.svg" : a.svg;
+  write_file_atomically(svg_path, svg_plot("Density profiles, " + scene.name + " (heights / alpha)", results));
+
+  if (a.json) {
+    nlohmann::json doc;
+    doc["scene"] = scene.name;
+    doc["ranks"] = a.ranks;
+    doc["svg"] = svg_path;
+    doc["runs"] = nlohmann::json::array();
+    for (std::size_t i = 0; i < results.size(); ++i) {
+      const CaseResult& r = results[i];
+      nlohmann::json j;
+      j["case"] = r.spec.label;
+      j["scaling"] = r.spec.original ? "original" : to_string(r.spec.scaling);
+      j["alpha"] = r.spec.original ? 1.0 : r.spec.alpha;
+      j["dir"] = r.spec.dir;
+      j["particles"] = r.deck.flowing_count;
+      j["base_particles"] = r.deck.base_count;
+      j["size_classes"] = r.deck.classes.size();
+      j["max_binning_restitution_shift"] = r.deck.max_binning_shift;
+      j["timestep_s"] = r.deck.timestep_s;
+      j["steps"] = r.deck.steps;
+      j["wall_time_s"] = r.run.wall_time_s;
+      j["blocks_averaged"] = r.profile.blocks;
+      j["profile"] = {{"height_m", r.profile.height_m},
+                      {"packing_fraction", r.profile.packing_fraction},
+                      {"error", r.profile.error}};
+      j["mean_height_m"] = {{"drift", r.profile.mean_height_drift_m}, {"drift_error", r.profile.mean_height_drift_error_m}};
+      j["flow_speed_m_s"] = {{"blocks", r.profile.block_flow_speed_m_s},
+                             {"drift", r.profile.flow_speed_drift_m_s},
+                             {"drift_error", r.profile.flow_speed_drift_error_m_s}};
+      if (i > 0) j["vs_original"] = comparison_json(comparisons[i - 1]);
+      doc["runs"].push_back(j);
+    }
+    print_json(doc);
+    return;
+  }
+  std::cout << "Scaling verified by simulation (LAMMPS, " << a.ranks << " rank(s)): " << scene.name << "\n"
+            << "Profiles: packing fraction against height / alpha; differences against the original with\n"
+            << "the statistical error of block averages.\n\n";
+  std::printf("  %-20s %8s %12s %9s %10s %10s %10s %10s %9s %7s\n", "case", "blocks", "wall time s", "max |d|",
+              "err@max", "rms d", "rms err", "chi2/bin", "v drift", "agree");
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    const CaseResult& r = results[i];
+    const std::string drift = short_number(r.profile.flow_speed_drift_m_s, 2) + "+-" +
+                              short_number(r.profile.flow_speed_drift_error_m_s, 1);
+    if (i == 0) {
+      std::printf("  %-20s %8d %12.1f %9s %10s %10s %10s %10s %9s %7s\n", r.spec.label.c_str(), r.profile.blocks,
+                  r.run.wall_time_s, "-", "-", "-", "-", "-", drift.c_str(), "-");
+      continue;
+    }
+    const ProfileComparison& c = comparisons[i - 1];
+    std::printf("  %-20s %8d %12.1f %9.4f %10.4f %10.4f %10.4f %10.2f %9s %7s\n", r.spec.label.c_str(),
+                r.profile.blocks, r.run.wall_time_s, c.max_abs_difference, c.error_at_max, c.rms_difference,
+                c.rms_error, c.chi2_per_bin, drift.c_str(), c.agree ? "yes" : "NO");
+  }
+  std::cout << "\n  (v drift: change of the mean flow speed [m/s, original units] over the averaging window,\n"
+               "   last third minus first third; many errors means no steady state yet)\n"
+            << "  plot: " << svg_path << "\n";
+  for (const CaseResult& r : results) {
+    for (const std::string& n : r.deck.notes) std::cout << "  note (" << r.spec.label << "): " << n << "\n";
+  }
+}
+
+}  // namespace
+
+void add_simulate_command(CLI::App& app) {
+  auto args = std::make_shared<SimulateArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "simulate",
+      "Verify the scaling laws by simulation on LAMMPS (Poschel et al. 2001, Fig. 2): run the original\n"
+      "and the scaled systems, compare their time-averaged density profiles (heights / alpha).\n"
+      "Example: grainscale simulate examples/inclined_plane.json --case correct:0.0625 --case correct:16 \\\n"
+      "           --case naive:16 --case naive:49");
+  cmd->add_option("scene", args->scene, "simulation scene file (JSON)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--alpha", args->alphas, "scale factor(s) alpha (default: the scene's lab.alpha)");
+  cmd->add_option("--scaling", args->scaling, "for each --alpha: correct, naive or both")
+      ->check(CLI::IsMember({"correct", "naive", "both"}))
+      ->capture_default_str();
+  cmd->add_option("--case", args->cases, "extra case MODE:ALPHA (correct:16, naive:49), repeatable");
+  cmd->add_option("--duration", args->duration, "simulated time of the original system [s] (scaled: x sqrt(alpha))");
+  cmd->add_option("--ranks", args->ranks, "MPI ranks per run (1: lmp; N > 1: mpirun -np N lmp)")->capture_default_str();
+  cmd->add_option("--export", args->export_dir, "write the decks (and run_all.sh) to DIR and stop");
+  cmd->add_option("--workdir", args->workdir, "directory of the runs (default: simulate-<scene name>)");
+  cmd->add_option("--svg", args->svg, "write the plot here (default: <workdir>/profiles.svg)");
+  cmd->add_option("--lmp", args->lmp, "LAMMPS executable")->capture_default_str();
+  cmd->add_option("--size-classes", args->size_classes, "atom types for the radius distribution, in [1, 64]");
+  cmd->add_option("--steps-per-collision", args->steps_per_collision, "timestep = collision duration / this, >= 5");
+  cmd->add_flag("--json", args->json, "print one JSON document on stdout instead of a table");
+  cmd->callback([args] { run_simulate(*args); });
+}
+
+}  // namespace grainscale::cli
