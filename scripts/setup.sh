@@ -10,6 +10,7 @@ packages=(
   build-essential cmake pkg-config
   libsundials-dev libnlopt-cxx-dev nlohmann-json3-dev libsqlite3-dev sqlite3
   catch2 libcli11-dev libudunits2-dev python3
+  lammps
 )
 missing=()
 for p in "${packages[@]}"; do

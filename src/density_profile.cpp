@@ -25,6 +25,20 @@ MeanError mean_error(const std::vector<double>& v, std::size_t begin, std::size_
   return r;
 }
 
+// Standard error of the mean of a correlated series by blocking (Flyvbjerg & Petersen, J. Chem.
+// Phys. 91, 461 (1989)): neighbouring blocks are merged pairwise while at least 4 remain, and the
+// largest of the estimates is taken, so correlations longer than one block do not shrink the error.
+double blocked_error(std::vector<double> v) {
+  double worst = mean_error(v, 0, v.size()).error;
+  while (v.size() >= 8) {
+    std::vector<double> merged;
+    for (std::size_t i = 0; i + 1 < v.size(); i += 2) merged.push_back(0.5 * (v[i] + v[i + 1]));
+    v = std::move(merged);
+    worst = std::max(worst, mean_error(v, 0, v.size()).error);
+  }
+  return worst;
+}
+
 }  // namespace
 
 DensityProfile average_profile(const std::vector<ChunkBlock>& all, long from_step, double bin_width_m,
@@ -46,7 +60,7 @@ DensityProfile average_profile(const std::vector<ChunkBlock>& all, long from_ste
     const MeanError me = mean_error(v, 0, v.size());
     p.height_m.push_back((k + 0.5) * bin_width_m * height_scale);
     p.packing_fraction.push_back(me.mean);
-    p.error.push_back(me.error);
+    p.error.push_back(blocked_error(v));
   }
   for (const ChunkBlock* b : blocks) {
     double n = 0.0, vx = 0.0, moment = 0.0, mass = 0.0;
@@ -89,8 +103,9 @@ ProfileComparison compare_profiles(const DensityProfile& a, const DensityProfile
     sum_d2 += d * d;
     sum_e2 += e2;
     // A bin with zero block-to-block variance in both runs (e.g. the frozen base region) carries
-    // no statistical information; the tiny floor keeps a real difference there visible.
-    chi2 += d * d / std::max(e2, 1e-12);
+    // no statistical information; the floor (an error of 1e-3 in packing fraction) keeps a real
+    // difference there visible without letting one such bin dominate.
+    chi2 += d * d / std::max(e2, 1e-6);
     if (std::fabs(d) > c.max_abs_difference) {
       c.max_abs_difference = std::fabs(d);
       c.max_height_m = a.height_m[k];

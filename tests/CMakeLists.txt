@@ -9,7 +9,7 @@ target_link_libraries(grainscale_test_main PUBLIC Catch2::Catch2)
 function(grainscale_add_test name)
   add_executable(test_${name} test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE grainscale::grainscale grainscale_test_main
-                        grainscale_warnings Catch2::Catch2)
+                        grainscale_warnings Catch2::Catch2 nlohmann_json::nlohmann_json)
   target_include_directories(test_${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(test_${name} PRIVATE
     GRAINSCALE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
@@ -21,3 +21,5 @@ grainscale_add_test(contact)
 grainscale_add_test(collision)
 grainscale_add_test(lammps)
 grainscale_add_test(lammps_deck)
+grainscale_add_test(simulate_cli)
+add_dependencies(test_simulate_cli grainscale_cli)

@@ -3,7 +3,8 @@
 //
 // Statistics: the steady part of a run is cut into blocks (one fix ave/chunk output each). The
 // profile is the mean of the block means, its error the standard error of that mean
-// (std of blocks / sqrt(blocks)); valid when blocks are longer than the correlation time.
+// (std of blocks / sqrt(blocks)), enlarged by blocking analysis (blocks merged pairwise while at
+// least 4 remain; the largest estimate is kept) so that correlations longer than a block count.
 #pragma once
 
 #include <string>
@@ -16,7 +17,7 @@ namespace grainscale {
 struct DensityProfile {
   std::vector<double> height_m;          ///< bin centre, rescaled to the original system (1/alpha)
   std::vector<double> packing_fraction;  ///< area fraction of the bin (invariant under scaling)
-  std::vector<double> error;             ///< standard error of the mean from block averages
+  std::vector<double> error;             ///< standard error of the mean (blocking analysis)
   int blocks = 0;
   /// Mean flow speed along the plane per block (all bins), rescaled by 1/sqrt(alpha) [m/s].
   std::vector<double> block_flow_speed_m_s;

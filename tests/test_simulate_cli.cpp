@@ -1,0 +1,104 @@
+// `grainscale simulate`: flags, errors, export, and acceptance 2 of issue 8 — a small inclined
+// plane, original against correctly scaled alpha = 16 (profiles agree within their statistical
+// error) and naive alpha = 16 (differs by more than its error).
+#include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "grainscale/lammps.hpp"
+#include "lammps_collision_support.hpp"
+
+namespace {
+
+struct Run {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+Run cli(const std::string& args, const std::string& dir) {
+  const std::string out = dir + "/stdout", err = dir + "/stderr";
+  const std::string cmd = std::string("'") + GRAINSCALE_CLI + "' " + args + " > '" + out + "' 2> '" + err + "'";
+  const int status = std::system(cmd.c_str());
+  Run r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream o(out), e(err);
+  r.out.assign(std::istreambuf_iterator<char>(o), {});
+  r.err.assign(std::istreambuf_iterator<char>(e), {});
+  return r;
+}
+
+const std::string kScene = std::string(GRAINSCALE_TEST_DATA_DIR) + "/inclined_plane_small.json";
+
+}  // namespace
+
+TEST_CASE("simulate: bad flags exit 2 naming the flag, value and range", "[simulate][cli]") {
+  const std::string dir = grainscale::test::fresh_directory("simulate_flags");
+  Run r = cli("simulate '" + kScene + "' --ranks 0 --workdir '" + dir + "/w'", dir);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("--ranks = 0") && Catch::Contains("[1, 4096]"));
+  r = cli("simulate '" + kScene + "' --alpha -3 --workdir '" + dir + "/w'", dir);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("--alpha = -3"));
+  r = cli("simulate '" + kScene + "' --case bogus:4 --workdir '" + dir + "/w'", dir);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("--case") && Catch::Contains("correct:ALPHA"));
+  r = cli("simulate '" + kScene + "' --scaling sideways", dir);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("--scaling"));
+  r = cli("simulate '" + kScene + "' --duration -1 --workdir '" + dir + "/w'", dir);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("--duration = -1"));
+}
+
+TEST_CASE("simulate: a missing lmp is a clear error (exit 1) saying how to install it", "[simulate][cli]") {
+  const std::string dir = grainscale::test::fresh_directory("simulate_nolmp");
+  const Run r = cli("simulate '" + kScene + "' --lmp /nonexistent/lmp --workdir '" + dir + "/w'", dir);
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.err, Catch::Contains("not found") && Catch::Contains("apt-get install lammps"));
+}
+
+TEST_CASE("simulate --export writes the decks and stops", "[simulate][cli]") {
+  const std::string dir = grainscale::test::fresh_directory("simulate_export");
+  const Run r = cli("simulate '" + kScene + "' --alpha 16 --scaling both --export '" + dir + "/decks' --json", dir);
+  REQUIRE(r.exit_code == 0);
+  const auto doc = nlohmann::json::parse(r.out);
+  CHECK(doc["decks"].size() == 3);
+  for (const char* sub : {"original", "correct_alpha_16", "naive_alpha_16"}) {
+    std::ifstream in(dir + "/decks/" + sub + "/" + grainscale::kDeckInput);
+    CHECK(in.good());
+  }
+  CHECK(std::ifstream(dir + "/decks/run_all.sh").good());
+}
+
+// ~1-2 minutes on one core: 100 particles, 3 runs. The thresholds are the comparison's own
+// (chi2 per bin <= 2 against the block-average errors).
+TEST_CASE("simulate: correct alpha = 16 collapses onto the original, naive alpha = 16 does not",
+          "[simulate][lammps][cli]") {
+  REQUIRE(!grainscale::find_executable("lmp").empty());
+  const std::string dir = grainscale::test::fresh_directory("simulate_small");
+  const Run r = cli("simulate '" + kScene + "' --alpha 16 --scaling both --json --workdir '" + dir + "/w'", dir);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto doc = nlohmann::json::parse(r.out);
+  REQUIRE(doc["runs"].size() == 3);
+  const auto& correct = doc["runs"][1];
+  const auto& naive = doc["runs"][2];
+  REQUIRE(correct["case"] == "correct alpha=16");
+  REQUIRE(naive["case"] == "naive alpha=16");
+  const auto& c = correct["vs_original"];
+  const auto& n = naive["vs_original"];
+  WARN("correct alpha=16: rms diff " << c["rms_difference"] << " rms err " << c["rms_error"] << " chi2/bin "
+                                     << c["chi2_per_bin"] << "; naive alpha=16: rms diff " << n["rms_difference"]
+                                     << " rms err " << n["rms_error"] << " chi2/bin " << n["chi2_per_bin"]);
+  CHECK(c["agree_within_error"] == true);
+  CHECK(n["agree_within_error"] == false);
+  CHECK(n["rms_difference"].get<double>() > 2.0 * n["rms_error"].get<double>());
+  std::ifstream svg(doc["svg"].get<std::string>());
+  CHECK(svg.good());
+}
