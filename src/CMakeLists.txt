@@ -3,6 +3,8 @@ add_library(grainscale
   contact.cpp
   collision.cpp
   small_vector_ops.cpp
+  lammps.cpp
+  density_profile.cpp
 )
 add_library(grainscale::grainscale ALIAS grainscale)
 target_include_directories(grainscale
