@@ -75,6 +75,43 @@ void write_file_atomically(const std::string& path, const std::string& content) 
   }
 }
 
+MaterialDatabaseOptions material_db_options(const MaterialDbFlags& flags) {
+  MaterialDatabaseOptions options;
+  options.user_db_path = default_user_db_path(flags.db);
+  options.create_parent_directories = is_default_user_db_location(flags.db);
+  options.busy_timeout_ms = flags.busy_timeout_ms;
+  try {
+    options.validate();
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    if (what.rfind("busy_timeout_ms", 0) == 0) throw InputError("--busy-timeout-ms" + what.substr(15));
+    if (what.rfind("user_db_path", 0) == 0) throw InputError("--db" + what.substr(12));
+    throw;
+  }
+  return options;
+}
+
+MaterialDatabase open_materials_for_reading(const MaterialDbFlags& flags) {
+  MaterialDatabaseOptions options = material_db_options(flags);
+  try {
+    MaterialDatabase db(options);
+    if (options.user_db_path && !db.has_user_db() && !options.create_parent_directories) {
+      std::cerr << "grainscale: note: user database '" << *options.user_db_path
+                << "' does not exist (yet); using the shipped materials only\n";
+    }
+    return db;
+  } catch (const DatabaseError& e) {
+    std::cerr << "grainscale: warning: " << e.what() << "\n"
+              << "grainscale: warning: ignoring the user database; using the shipped materials only\n";
+    options.user_db_path.reset();
+    return MaterialDatabase(options);
+  }
+}
+
+MaterialDatabase open_materials_for_writing(const MaterialDbFlags& flags) {
+  return MaterialDatabase(material_db_options(flags));
+}
+
 std::string short_number(double value, int digits) {
   if (!std::isfinite(value)) return std::isnan(value) ? "nan" : (value > 0 ? "inf" : "-inf");
   char buf[40];

@@ -6,6 +6,8 @@
 #include <optional>
 #include <string>
 
+#include "grainscale/materials.hpp"
+
 namespace grainscale::cli {
 
 /// Throws InputError "--flag = value unit is out of range: must be ..." unless value > 0 and finite.
@@ -24,6 +26,21 @@ void print_json(const nlohmann::json& doc);
 /// Writes `content` to `path` via a temporary file in the same directory and a rename, so a
 /// failure never leaves a half-written file. Throws grainscale::Error on failure.
 void write_file_atomically(const std::string& path, const std::string& content);
+
+/// Where the materials come from: the --db flag (else $GRAINSCALE_DB, else the XDG default) and
+/// the busy timeout for the user database.
+struct MaterialDbFlags {
+  std::optional<std::string> db;
+  int busy_timeout_ms = MaterialDatabaseOptions{}.busy_timeout_ms;
+};
+
+MaterialDatabaseOptions material_db_options(const MaterialDbFlags& flags);
+
+/// For verbs that only read: a user database that cannot be used (corrupt, newer schema, ...) is
+/// reported on stderr as a warning and the shipped materials are used alone.
+MaterialDatabase open_materials_for_reading(const MaterialDbFlags& flags);
+/// For verbs that write: any problem with the user database is an error (DatabaseError, exit 1).
+MaterialDatabase open_materials_for_writing(const MaterialDbFlags& flags);
 
 /// "%.6g"-style short number for tables.
 std::string short_number(double value, int digits = 6);

@@ -1,7 +1,43 @@
-add_library(grainscale
+# The material record, its CSV/JSON formats and its SQLite table: compiled once, used by the
+# library and by the build step that creates and embeds the shipped database.
+add_library(grainscale_material_rows OBJECT
   numeric_format.cpp
+  csv.cpp
+  sqlite_handles.cpp
+  material.cpp
+  material_formats.cpp
+  material_table.cpp
+)
+set_target_properties(grainscale_material_rows PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(grainscale_material_rows
+  PUBLIC ${PROJECT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(grainscale_material_rows
+  PRIVATE grainscale_warnings SQLite::SQLite3 nlohmann_json::nlohmann_json)
+target_compile_features(grainscale_material_rows PUBLIC cxx_std_17)
+
+# Host tool: materials_db/{schema.sql,materials.csv} -> validated SQLite database -> C++ bytes.
+add_executable(grainscale_embed_materials_db ${PROJECT_SOURCE_DIR}/tools/embed_materials_db.cpp
+               $<TARGET_OBJECTS:grainscale_material_rows>)
+target_include_directories(grainscale_embed_materials_db PRIVATE ${PROJECT_SOURCE_DIR}/include
+                           ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(grainscale_embed_materials_db PRIVATE grainscale_warnings SQLite::SQLite3)
+
+set(GRAINSCALE_SHIPPED_DB_CPP ${CMAKE_CURRENT_BINARY_DIR}/shipped_materials_db.cpp)
+add_custom_command(
+  OUTPUT ${GRAINSCALE_SHIPPED_DB_CPP}
+  COMMAND grainscale_embed_materials_db ${PROJECT_SOURCE_DIR}/materials_db/schema.sql
+          ${PROJECT_SOURCE_DIR}/materials_db/materials.csv ${GRAINSCALE_SHIPPED_DB_CPP}
+  DEPENDS grainscale_embed_materials_db ${PROJECT_SOURCE_DIR}/materials_db/schema.sql
+          ${PROJECT_SOURCE_DIR}/materials_db/materials.csv
+  COMMENT "Building, validating and embedding the shipped materials database"
+  VERBATIM)
+
+add_library(grainscale
   contact.cpp
   collision.cpp
+  materials.cpp
+  ${GRAINSCALE_SHIPPED_DB_CPP}
+  $<TARGET_OBJECTS:grainscale_material_rows>
 )
 add_library(grainscale::grainscale ALIAS grainscale)
 target_include_directories(grainscale

@@ -1,0 +1,169 @@
+// The Material record: its rules (the same as the CHECK constraints of materials_db/schema.sql,
+// checked here first so the message can name the field) and its contact-mechanics view.
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+
+#include "grainscale/error.hpp"
+#include "grainscale/materials.hpp"
+#include "material_names.hpp"
+#include "numeric_format.hpp"
+
+namespace grainscale {
+namespace {
+
+std::string with_unit(double value, const char* unit) {
+  return format_number(value) + (*unit ? " " : "") + unit;
+}
+
+void require_positive(const std::string& ctx, const char* field, double value, const char* unit) {
+  if (!(std::isfinite(value) && value > 0.0)) {
+    throw InputError(ctx + field + " = " + with_unit(value, unit) + " is out of range: must be a finite number > 0");
+  }
+}
+
+void require_non_negative(const std::string& ctx, const char* field, double value, const char* unit) {
+  if (!(std::isfinite(value) && value >= 0.0)) {
+    throw InputError(ctx + field + " = " + with_unit(value, unit) + " is out of range: must be a finite number >= 0");
+  }
+}
+
+bool blank(const std::string& s) {
+  return std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isspace(c) != 0; });
+}
+
+bool has_edge_space(const std::string& s) {
+  return !s.empty() && (std::isspace(static_cast<unsigned char>(s.front())) ||
+                        std::isspace(static_cast<unsigned char>(s.back())));
+}
+
+bool has_control_character(const std::string& s) {
+  return std::any_of(s.begin(), s.end(), [](unsigned char c) { return c < 0x20 || c == 0x7f; });
+}
+
+void require_source(const std::string& ctx, bool value_set, const char* field, const std::string& source,
+                    const char* source_field) {
+  if (value_set && blank(source)) {
+    throw InputError(ctx + field + " is set but " + source_field + " is empty: every value needs its source");
+  }
+}
+
+void check_word(const std::string& ctx, const char* field, const std::string& word) {
+  if (blank(word)) throw InputError(ctx + field + " is empty: a non-blank text is required");
+  if (has_edge_space(word)) {
+    throw InputError(ctx + field + " = '" + word + "' has leading or trailing whitespace");
+  }
+  if (has_control_character(word)) {
+    throw InputError(ctx + field + " = '" + word + "' contains a control character (e.g. a line break)");
+  }
+}
+
+}  // namespace
+
+const char* to_string(MaterialOrigin origin) { return origin == MaterialOrigin::shipped ? "shipped" : "user"; }
+
+const std::vector<std::string>& material_categories() {
+  static const std::vector<std::string> categories{"metal",   "ceramic",   "glass", "mineral", "polymer",
+                                                   "elastomer", "ice", "wood",  "other"};
+  return categories;
+}
+
+std::optional<double> Material::elastic_constant_m2_s2() const {
+  if (!poisson_ratio) return std::nullopt;
+  // K = Y / (rho (1 - nu^2)), the constant that similarity scales by alpha (Pöschel et al. 2001).
+  return youngs_modulus_pa / (density_kg_m3 * (1.0 - *poisson_ratio * *poisson_ratio));
+}
+
+ElasticMaterial Material::to_elastic() const {
+  if (!poisson_ratio) {
+    throw InputError("material '" + name + "' has no Poisson ratio (poisson_ratio is NULL" +
+                     (category == "wood" ? ": wood is orthotropic" : std::string()) +
+                     "): give one explicitly to use it in a contact");
+  }
+  ElasticMaterial e;
+  e.youngs_modulus_pa = youngs_modulus_pa;
+  e.poisson_ratio = *poisson_ratio;
+  e.density_kg_m3 = density_kg_m3;
+  e.damping_s = damping_s;
+  return e;
+}
+
+void Material::validate(const std::string& ctx) const {
+  check_word(ctx, "name", name);
+  for (const auto& alias : aliases) {
+    check_word(ctx, "aliases", alias);
+    if (alias.find(';') != std::string::npos) {
+      throw InputError(ctx + "aliases: alias '" + alias + "' contains ';', the alias separator");
+    }
+    if (detail::name_key(alias) == detail::name_key(name)) {
+      throw InputError(ctx + "aliases: alias '" + alias + "' repeats the name");
+    }
+    if (std::count_if(aliases.begin(), aliases.end(), [&](const std::string& other) {
+          return detail::name_key(other) == detail::name_key(alias);
+        }) > 1) {
+      throw InputError(ctx + "aliases: alias '" + alias + "' is listed twice");
+    }
+  }
+  const auto& cats = material_categories();
+  if (std::find(cats.begin(), cats.end(), category) == cats.end()) {
+    std::string allowed;
+    for (const auto& c : cats) allowed += (allowed.empty() ? "" : ", ") + c;
+    throw InputError(ctx + "category = '" + category + "' is not allowed: must be one of " + allowed);
+  }
+  require_positive(ctx, "youngs_modulus_pa", youngs_modulus_pa, "Pa");
+  if (poisson_ratio && !(std::isfinite(*poisson_ratio) && *poisson_ratio > -1.0 && *poisson_ratio < 0.5)) {
+    throw InputError(ctx + "poisson_ratio = " + format_number(*poisson_ratio) +
+                     " is out of range: must lie in (-1, 0.5), or be empty when unknown");
+  }
+  require_positive(ctx, "density_kg_m3", density_kg_m3, "kg/m^3");
+  if (damping_s) require_non_negative(ctx, "damping_s", *damping_s, "s");
+  if (friction) require_non_negative(ctx, "friction", *friction, "");
+  if (surface_energy_j_m2) require_non_negative(ctx, "surface_energy_j_m2", *surface_energy_j_m2, "J/m^2");
+  if (restitution) {
+    const double e = restitution->value;
+    if (!(std::isfinite(e) && e > 0.0 && e <= 1.0)) {
+      throw InputError(ctx + "restitution = " + format_number(e) + " is out of range: must lie in (0, 1]");
+    }
+    if (restitution->speed_m_s) require_positive(ctx, "restitution_speed_m_s", *restitution->speed_m_s, "m/s");
+    if (restitution->radius_m) require_positive(ctx, "restitution_radius_m", *restitution->radius_m, "m");
+  }
+  require_source(ctx, damping_s.has_value(), "damping_s", damping_source, "damping_source");
+  require_source(ctx, friction.has_value(), "friction", friction_source, "friction_source");
+  require_source(ctx, surface_energy_j_m2.has_value(), "surface_energy_j_m2", surface_energy_source,
+                 "surface_energy_source");
+  require_source(ctx, restitution.has_value(), "restitution", restitution_source, "restitution_source");
+  if (blank(source)) {
+    throw InputError(ctx + "source is empty: the source of youngs_modulus_pa, poisson_ratio and "
+                           "density_kg_m3 is required");
+  }
+}
+
+bool ValueRange::contains(double value) const {
+  return (!min || value >= *min) && (!max || value <= *max);
+}
+
+void MaterialFilter::validate() const {
+  if (category) {
+    const auto& cats = material_categories();
+    if (std::find(cats.begin(), cats.end(), *category) == cats.end()) {
+      std::string allowed;
+      for (const auto& c : cats) allowed += (allowed.empty() ? "" : ", ") + c;
+      throw InputError("category = '" + *category + "' is not allowed: must be one of " + allowed);
+    }
+  }
+  auto check = [](const ValueRange& r, const char* field) {
+    for (const auto& bound : {r.min, r.max}) {
+      if (bound && std::isnan(*bound)) throw InputError(std::string(field) + " range bound is not a number");
+    }
+    if (r.min && r.max && *r.min > *r.max) {
+      throw InputError(std::string(field) + " range is empty: min = " + format_number(*r.min) +
+                       " > max = " + format_number(*r.max));
+    }
+  };
+  check(youngs_modulus_pa, "youngs_modulus_pa");
+  check(poisson_ratio, "poisson_ratio");
+  check(density_kg_m3, "density_kg_m3");
+  check(elastic_constant_m2_s2, "elastic_constant_m2_s2");
+}
+
+}  // namespace grainscale

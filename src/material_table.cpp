@@ -1,0 +1,144 @@
+#include "material_table.hpp"
+
+#include <cstdlib>
+
+#include "grainscale/error.hpp"
+#include "material_names.hpp"
+
+namespace grainscale::detail {
+namespace {
+
+#define GRAINSCALE_MATERIAL_COLUMNS                                                                     \
+  "name, aliases, category, youngs_modulus_pa, poisson_ratio, density_kg_m3, damping_s, "              \
+  "damping_source, friction, friction_source, surface_energy_j_m2, surface_energy_source, restitution, " \
+  "restitution_speed_m_s, restitution_radius_m, restitution_source, source, notes"
+
+constexpr const char* kSelectAll = "SELECT " GRAINSCALE_MATERIAL_COLUMNS " FROM materials ORDER BY id";
+// `name` is declared COLLATE NOCASE, so `=` ignores ASCII case.
+constexpr const char* kSelectByName =
+    "SELECT " GRAINSCALE_MATERIAL_COLUMNS " FROM materials WHERE name = ?1 ORDER BY id";
+// Candidates only; the alias match is confirmed in C++ on the split list.
+constexpr const char* kSelectByAlias =
+    "SELECT " GRAINSCALE_MATERIAL_COLUMNS
+    " FROM materials WHERE instr(';' || lower(coalesce(aliases, '')) || ';', ';' || lower(?1) || ';') > 0"
+    " ORDER BY id";
+constexpr const char* kInsert = "INSERT INTO materials (" GRAINSCALE_MATERIAL_COLUMNS
+                                ") VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, "
+                                "?16, ?17, ?18)";
+
+Material material_of_row(const Statement& s, MaterialOrigin origin) {
+  Material m;
+  m.name = s.column_text(0);
+  m.aliases = split_aliases(s.column_text(1));
+  m.category = s.column_text(2);
+  m.youngs_modulus_pa = s.column_double(3);
+  m.poisson_ratio = s.column_optional_double(4);
+  m.density_kg_m3 = s.column_double(5);
+  m.damping_s = s.column_optional_double(6);
+  m.damping_source = s.column_text(7);
+  m.friction = s.column_optional_double(8);
+  m.friction_source = s.column_text(9);
+  m.surface_energy_j_m2 = s.column_optional_double(10);
+  m.surface_energy_source = s.column_text(11);
+  if (auto e = s.column_optional_double(12)) {
+    m.restitution = MeasuredRestitution{*e, s.column_optional_double(13), s.column_optional_double(14)};
+  }
+  m.restitution_source = s.column_text(15);
+  m.source = s.column_text(16);
+  m.notes = s.column_text(17);
+  m.origin = origin;
+  return m;
+}
+
+}  // namespace
+
+std::string join_aliases(const std::vector<std::string>& aliases) {
+  std::string joined;
+  for (const auto& a : aliases) joined += (joined.empty() ? "" : ";") + a;
+  return joined;
+}
+
+std::vector<std::string> split_aliases(const std::string& joined) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= joined.size() && !joined.empty()) {
+    const std::size_t end = joined.find(';', start);
+    const std::string part = joined.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    if (!part.empty()) out.push_back(part);
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return out;
+}
+
+std::vector<Material> read_all_materials(const Connection& db, MaterialOrigin origin) {
+  Statement s(db, kSelectAll);
+  std::vector<Material> out;
+  while (s.step("cannot read the materials")) out.push_back(material_of_row(s, origin));
+  return out;
+}
+
+std::optional<Material> find_material(const Connection& db, const std::string& name, MaterialOrigin origin) {
+  {
+    Statement s(db, kSelectByName);
+    s.bind(1, name);
+    if (s.step("cannot look up a material")) return material_of_row(s, origin);
+  }
+  // An alias never contains ';', so a query with one can only be a name.
+  if (name.find(';') != std::string::npos) return std::nullopt;
+  Statement s(db, kSelectByAlias);
+  s.bind(1, name);
+  const std::string key = name_key(name);
+  while (s.step("cannot look up a material")) {
+    Material m = material_of_row(s, origin);
+    for (const auto& a : m.aliases) {
+      if (name_key(a) == key) return m;
+    }
+  }
+  return std::nullopt;
+}
+
+MaterialInserter::MaterialInserter(const Connection& db) : stmt_(db, kInsert) {}
+
+void MaterialInserter::insert(const Material& m) {
+  stmt_.reset();
+  stmt_.bind(1, m.name);
+  stmt_.bind_text_or_null(2, join_aliases(m.aliases));
+  stmt_.bind(3, m.category);
+  stmt_.bind(4, m.youngs_modulus_pa);
+  stmt_.bind(5, m.poisson_ratio);
+  stmt_.bind(6, m.density_kg_m3);
+  stmt_.bind(7, m.damping_s);
+  stmt_.bind_text_or_null(8, m.damping_source);
+  stmt_.bind(9, m.friction);
+  stmt_.bind_text_or_null(10, m.friction_source);
+  stmt_.bind(11, m.surface_energy_j_m2);
+  stmt_.bind_text_or_null(12, m.surface_energy_source);
+  const std::optional<double> e = m.restitution ? std::optional<double>(m.restitution->value) : std::nullopt;
+  stmt_.bind(13, e);
+  stmt_.bind(14, m.restitution ? m.restitution->speed_m_s : std::nullopt);
+  stmt_.bind(15, m.restitution ? m.restitution->radius_m : std::nullopt);
+  stmt_.bind_text_or_null(16, m.restitution_source);
+  stmt_.bind(17, m.source);
+  stmt_.bind_text_or_null(18, m.notes);
+  stmt_.step(("cannot insert material '" + m.name + "'").c_str());
+}
+
+std::optional<int> schema_version(const Connection& db) {
+  {
+    Statement has_meta(db, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'meta'");
+    has_meta.step("cannot read the schema");
+    if (has_meta.column_int(0) == 0) return std::nullopt;
+  }
+  Statement s(db, "SELECT value FROM meta WHERE key = 'schema_version'");
+  if (!s.step("cannot read the schema version")) return 0;
+  const std::string text = s.column_text(0);
+  char* end = nullptr;
+  const long v = std::strtol(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || v < 0) {
+    throw DatabaseError(db.label() + ": meta.schema_version = '" + text + "' is not a version number");
+  }
+  return static_cast<int>(v);
+}
+
+}  // namespace grainscale::detail

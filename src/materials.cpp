@@ -1,0 +1,352 @@
+// MaterialDatabase: the embedded shipped table (read-only, in memory) plus the user database file.
+#include "grainscale/materials.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "grainscale/error.hpp"
+#include "material_names.hpp"
+#include "material_table.hpp"
+#include "numeric_format.hpp"
+#include "shipped_materials.hpp"
+#include "sqlite_handles.hpp"
+
+namespace grainscale {
+namespace {
+
+namespace fs = std::filesystem;
+using detail::Connection;
+using detail::Statement;
+
+Connection open_shipped() {
+  Connection db(":memory:", SQLITE_OPEN_READWRITE, "shipped materials database");
+  // sqlite3_deserialize takes a mutable buffer; give it its own copy, freed with the connection.
+  const auto size = static_cast<sqlite3_int64>(detail::kShippedMaterialsDbSize);
+  auto* copy = static_cast<unsigned char*>(sqlite3_malloc64(static_cast<sqlite3_uint64>(size)));
+  if (!copy) throw DatabaseError("shipped materials database: out of memory");
+  std::memcpy(copy, detail::kShippedMaterialsDb, detail::kShippedMaterialsDbSize);
+  const int rc = sqlite3_deserialize(db.get(), "main", copy, size, size,
+                                     SQLITE_DESERIALIZE_READONLY | SQLITE_DESERIALIZE_FREEONCLOSE);
+  if (rc != SQLITE_OK) db.fail(rc, "cannot load the embedded data");
+  db.exec("PRAGMA query_only = 1", "cannot make the shipped data read-only");
+  return db;
+}
+
+bool has_any_table(const Connection& db) {
+  Statement s(db, "SELECT count(*) FROM sqlite_master");
+  s.step("cannot read the schema");
+  return s.column_int(0) > 0;
+}
+
+// Edit distance over ASCII-lowered text, for "did you mean".
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string read_text_file(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw InputError("cannot read '" + path + "': it is a directory");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("cannot read '" + path + "': " + std::strerror(errno));
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string lower_extension(const std::string& path) {
+  return detail::name_key(fs::path(path).extension().string());
+}
+
+}  // namespace
+
+void MaterialDatabaseOptions::validate() const {
+  if (busy_timeout_ms < 0 || busy_timeout_ms > 600000) {
+    throw InputError("busy_timeout_ms = " + std::to_string(busy_timeout_ms) +
+                     " is out of range: must lie in [0, 600000] ms");
+  }
+  if (user_db_path && user_db_path->empty()) {
+    throw InputError("user_db_path is empty: give a file path, or no user database at all");
+  }
+}
+
+struct MaterialDatabase::Impl {
+  MaterialDatabaseOptions options;
+  Connection shipped;
+  Connection user;  // empty until the file exists
+
+  bool user_has_schema() const { return user && detail::schema_version(user).has_value(); }
+
+  std::string user_label() const { return "user database '" + *options.user_db_path + "'"; }
+
+  void open_user(int flags) {
+    user = Connection(*options.user_db_path, flags, user_label());
+    sqlite3_busy_timeout(user.get(), options.busy_timeout_ms);
+  }
+
+  // Refuses files that are not a grainscale materials database of a version we understand.
+  void check_user_schema() {
+    try {
+      if (!has_any_table(user)) return;  // a new, empty file: the first write creates the schema
+    } catch (const DatabaseError&) {
+      const int code = sqlite3_errcode(user.get());
+      const char* hint = code == SQLITE_NOTADB || code == SQLITE_CORRUPT
+                             ? " (the file is corrupt, or not an SQLite database)"
+                         : code == SQLITE_CANTOPEN ? " (check the permissions of the file and its directory)"
+                                                   : "";
+      throw DatabaseError(user_label() + " cannot be read: " + sqlite3_errmsg(user.get()) + hint);
+    }
+    const auto version = detail::schema_version(user);
+    if (!version) {
+      throw DatabaseError(user_label() + " is not a grainscale materials database (it has no meta table)");
+    }
+    if (*version > kSchemaVersion) {
+      throw DatabaseError(user_label() + " has schema version " + std::to_string(*version) +
+                          ", newer than this grainscale supports (" + std::to_string(kSchemaVersion) +
+                          "): use a newer grainscale, or another --db / GRAINSCALE_DB");
+    }
+    if (*version < kSchemaVersion) {
+      throw DatabaseError(user_label() + " has schema version " + std::to_string(*version) +
+                          ", which this grainscale cannot read (it supports " + std::to_string(kSchemaVersion) + ")");
+    }
+    Statement s(user, "SELECT count(*) FROM materials");
+    s.step("cannot read the materials table");
+  }
+
+  void open_existing_user_db() {
+    if (!options.user_db_path) return;
+    const std::string& path = *options.user_db_path;
+    std::error_code ec;
+    const auto status = fs::status(path, ec);
+    if (status.type() == fs::file_type::not_found) return;
+    if (fs::is_directory(status)) throw DatabaseError(user_label() + ": the path is a directory, not a file");
+    // READWRITE falls back to read-only when the file is write-protected; writes then fail clearly.
+    open_user(SQLITE_OPEN_READWRITE);
+    check_user_schema();
+  }
+
+  void prepare_user_db_for_writing() {
+    if (!options.user_db_path) {
+      throw InputError("no user database to write to: give --db PATH or set GRAINSCALE_DB");
+    }
+    if (!user) {
+      const fs::path parent = fs::path(*options.user_db_path).parent_path();
+      std::error_code ec;
+      if (!parent.empty() && !fs::exists(parent, ec)) {
+        if (!options.create_parent_directories) {
+          throw DatabaseError(user_label() + ": cannot create it: directory '" + parent.string() +
+                              "' does not exist");
+        }
+        fs::create_directories(parent, ec);
+        if (ec) {
+          throw DatabaseError(user_label() + ": cannot create directory '" + parent.string() + "': " + ec.message());
+        }
+      }
+      open_user(SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+      check_user_schema();  // another process may have created it a moment ago
+    }
+    if (sqlite3_db_readonly(user.get(), "main") == 1) {
+      throw DatabaseError(user_label() + " is read-only (check the file's permissions): attempt to write a readonly database");
+    }
+    // WAL lets readers proceed while another process writes; the mode is stored in the file.
+    Statement wal(user, "PRAGMA journal_mode = WAL");
+    wal.step("cannot switch to WAL mode");
+    if (detail::name_key(wal.column_text(0)) != "wal") {
+      throw DatabaseError(user_label() + ": cannot switch to WAL mode (journal_mode is " + wal.column_text(0) + ")");
+    }
+  }
+
+  // Inside the write transaction: create the schema of a new file.
+  void create_schema_if_missing() {
+    if (detail::schema_version(user)) return;
+    if (has_any_table(user)) {
+      throw DatabaseError(user_label() + " is not a grainscale materials database (it has no meta table)");
+    }
+    user.exec(detail::kMaterialsSchemaSql, "cannot create the schema");
+  }
+};
+
+MaterialDatabase::MaterialDatabase(std::optional<std::string> user_db_path)
+    : MaterialDatabase(MaterialDatabaseOptions{std::move(user_db_path)}) {}
+
+MaterialDatabase::MaterialDatabase(const MaterialDatabaseOptions& options) : impl_(std::make_unique<Impl>()) {
+  options.validate();
+  impl_->options = options;
+  impl_->shipped = open_shipped();
+  impl_->open_existing_user_db();
+}
+
+MaterialDatabase::~MaterialDatabase() = default;
+MaterialDatabase::MaterialDatabase(MaterialDatabase&&) noexcept = default;
+MaterialDatabase& MaterialDatabase::operator=(MaterialDatabase&&) noexcept = default;
+
+std::optional<Material> MaterialDatabase::find(const std::string& name) const {
+  if (auto m = detail::find_material(impl_->shipped, name, MaterialOrigin::shipped)) return m;
+  if (impl_->user_has_schema()) return detail::find_material(impl_->user, name, MaterialOrigin::user);
+  return std::nullopt;
+}
+
+Material MaterialDatabase::get(const std::string& name) const {
+  if (auto m = find(name)) return *m;
+  const std::string key = detail::name_key(name);
+  std::vector<std::pair<std::size_t, std::string>> scored;
+  for (const auto& m : all()) {
+    std::size_t best = std::string::npos;
+    std::vector<std::string> words = m.aliases;
+    words.push_back(m.name);
+    for (const auto& w : words) {
+      const std::string wk = detail::name_key(w);
+      std::size_t d = edit_distance(key, wk);
+      if (key.size() >= 3 && wk.find(key) != std::string::npos) d = std::min<std::size_t>(d, 1);
+      best = std::min(best, d);
+    }
+    if (best <= std::max<std::size_t>(2, key.size() / 4)) scored.emplace_back(best, m.name);
+  }
+  std::stable_sort(scored.begin(), scored.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::string hint;
+  for (std::size_t i = 0; i < scored.size() && i < 3; ++i) hint += (i ? ", '" : "'") + scored[i].second + "'";
+  throw InputError("unknown material '" + name + "'" +
+                   (hint.empty() ? std::string(" (no similar name; `grainscale materials list` shows them all)")
+                                 : " (did you mean " + hint + "?)"));
+}
+
+std::vector<Material> MaterialDatabase::all() const {
+  std::vector<Material> out = detail::read_all_materials(impl_->shipped, MaterialOrigin::shipped);
+  if (impl_->user_has_schema()) {
+    auto user = detail::read_all_materials(impl_->user, MaterialOrigin::user);
+    out.insert(out.end(), std::make_move_iterator(user.begin()), std::make_move_iterator(user.end()));
+  }
+  return out;
+}
+
+std::vector<Material> MaterialDatabase::list(const MaterialFilter& filter) const {
+  filter.validate();
+  std::vector<Material> out;
+  for (auto& m : all()) {
+    if (filter.category && m.category != *filter.category) continue;
+    if (filter.origin && m.origin != *filter.origin) continue;
+    if (!filter.youngs_modulus_pa.contains(m.youngs_modulus_pa)) continue;
+    if (!filter.density_kg_m3.contains(m.density_kg_m3)) continue;
+    if (!filter.poisson_ratio.is_open() && !(m.poisson_ratio && filter.poisson_ratio.contains(*m.poisson_ratio))) {
+      continue;
+    }
+    const auto k = m.elastic_constant_m2_s2();
+    if (!filter.elastic_constant_m2_s2.is_open() && !(k && filter.elastic_constant_m2_s2.contains(*k))) continue;
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
+std::vector<ElasticMatch> MaterialDatabase::search_by_elastic_constant(double target, std::optional<double> tolerance,
+                                                                       std::size_t top) const {
+  if (!(std::isfinite(target) && target > 0.0)) {
+    throw InputError("elastic constant target = " + format_number(target) +
+                     " m^2/s^2 is out of range: must be a finite number > 0");
+  }
+  if (tolerance && !(std::isfinite(*tolerance) && *tolerance > 0.0)) {
+    throw InputError("tolerance = " + format_number(*tolerance) + " is out of range: must be a finite number > 0");
+  }
+  if (top == 0) throw InputError("top = 0 is out of range: must be >= 1");
+  std::vector<ElasticMatch> matches;
+  for (auto& m : all()) {
+    const auto k = m.elastic_constant_m2_s2();
+    if (!k) continue;  // nu unknown: K cannot be computed
+    ElasticMatch match;
+    match.elastic_constant_m2_s2 = *k;
+    match.log_ratio = std::log(*k / target);
+    match.mismatch_percent = 100.0 * (*k / target - 1.0);
+    if (tolerance && std::abs(match.log_ratio) > std::log1p(*tolerance)) continue;
+    match.material = std::move(m);
+    matches.push_back(std::move(match));
+  }
+  std::stable_sort(matches.begin(), matches.end(), [](const ElasticMatch& a, const ElasticMatch& b) {
+    return std::abs(a.log_ratio) < std::abs(b.log_ratio);
+  });
+  if (matches.size() > top) matches.resize(top);
+  return matches;
+}
+
+void MaterialDatabase::add(Material material) {
+  material.origin = MaterialOrigin::user;
+  material.validate();  // unprefixed, so a caller can map the field to its own flag names
+  const std::string label = "material '" + material.name + "'";
+  std::vector<Material> one;
+  one.push_back(std::move(material));
+  add_all(std::move(one), {label});
+}
+
+std::size_t MaterialDatabase::add_all(std::vector<Material> materials, const std::vector<std::string>& row_labels) {
+  auto label_of = [&](std::size_t i) {
+    return i < row_labels.size() ? row_labels[i] : "row " + std::to_string(i + 1);
+  };
+  for (std::size_t i = 0; i < materials.size(); ++i) {
+    materials[i].origin = MaterialOrigin::user;
+    materials[i].validate(label_of(i) + ": ");
+  }
+  Impl& d = *impl_;
+  d.prepare_user_db_for_writing();
+  detail::Transaction tx(d.user);  // BEGIN IMMEDIATE: the check below and the inserts see one state
+  d.create_schema_if_missing();
+  detail::NameRegistry names;
+  for (const auto& m : detail::read_all_materials(d.shipped, MaterialOrigin::shipped)) names.add(m);
+  for (const auto& m : detail::read_all_materials(d.user, MaterialOrigin::user)) names.add(m);
+  detail::MaterialInserter inserter(d.user);
+  for (std::size_t i = 0; i < materials.size(); ++i) {
+    names.claim(materials[i], label_of(i));
+    inserter.insert(materials[i]);
+  }
+  tx.commit();
+  return materials.size();
+}
+
+std::size_t MaterialDatabase::import_file(const std::string& path) {
+  const std::string ext = lower_extension(path);
+  if (ext != ".csv" && ext != ".json") {
+    throw InputError("import file '" + path + "': unknown format '" + ext + "': the name must end in .csv or .json");
+  }
+  const std::string text = read_text_file(path);
+  std::vector<std::string> labels;
+  std::vector<Material> rows =
+      ext == ".csv" ? parse_materials_csv(text, path, &labels) : parse_materials_json(text, path, &labels);
+  if (rows.empty()) throw InputError("import file '" + path + "' holds no materials");
+  return add_all(std::move(rows), labels);
+}
+
+const std::optional<std::string>& MaterialDatabase::user_db_path() const { return impl_->options.user_db_path; }
+
+bool MaterialDatabase::has_user_db() const { return static_cast<bool>(impl_->user); }
+
+std::optional<std::string> default_user_db_path(const std::optional<std::string>& explicit_path) {
+  if (explicit_path && !explicit_path->empty()) return explicit_path;
+  auto env = [](const char* name) -> std::optional<std::string> {
+    const char* v = std::getenv(name);
+    if (v && *v) return std::string(v);
+    return std::nullopt;
+  };
+  if (auto p = env("GRAINSCALE_DB")) return p;
+  if (auto xdg = env("XDG_DATA_HOME")) return (fs::path(*xdg) / "grainscale" / "materials.db").string();
+  if (auto home = env("HOME")) return (fs::path(*home) / ".local" / "share" / "grainscale" / "materials.db").string();
+  return std::nullopt;
+}
+
+bool is_default_user_db_location(const std::optional<std::string>& explicit_path) {
+  if (explicit_path && !explicit_path->empty()) return false;
+  const char* v = std::getenv("GRAINSCALE_DB");
+  return !(v && *v);
+}
+
+}  // namespace grainscale
