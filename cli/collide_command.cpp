@@ -12,6 +12,7 @@
 #include "grainscale/collision.hpp"
 #include "grainscale/contact.hpp"
 #include "grainscale/error.hpp"
+#include "grainscale/materials.hpp"
 
 namespace grainscale::cli {
 namespace {
@@ -22,6 +23,8 @@ struct BodyFlags {
 
 struct CollideArgs {
   BodyFlags first, second;
+  std::optional<std::string> material, material2;  // database names; explicit flags override them
+  MaterialDbFlags db;
   bool wall = false;
   std::optional<double> speed;
   std::optional<double> beta;
@@ -32,6 +35,14 @@ struct CollideArgs {
   std::string trajectory;
   bool json = false;
 };
+
+// The named material supplies the values the user did not give explicitly.
+void fill_from_material(BodyFlags& f, const Material& m) {
+  if (!f.youngs) f.youngs = m.youngs_modulus_pa;
+  if (!f.poisson) f.poisson = m.poisson_ratio;
+  if (!f.density) f.density = m.density_kg_m3;
+  if (!f.damping) f.damping = m.damping_s;
+}
 
 ElasticMaterial material_from(const BodyFlags& f, const std::string& suffix) {
   auto need = [&](const std::optional<double>& v, const char* flag) {
@@ -192,12 +203,18 @@ void run_collide(const CollideArgs& a) {
     require_non_negative("--beta", *a.beta, "");
     beta = *a.beta;
   } else {
-    const ElasticMaterial m1 = material_from(a.first, "");
+    BodyFlags f1 = a.first;
     BodyFlags f2 = a.second;
-    if (!f2.youngs) f2.youngs = a.first.youngs;
-    if (!f2.poisson) f2.poisson = a.first.poisson;
-    if (!f2.density) f2.density = a.first.density;
-    if (!f2.damping) f2.damping = a.first.damping;
+    if (a.material || a.material2) {
+      const MaterialDatabase db = open_materials_for_reading(a.db);
+      if (a.material) fill_from_material(f1, db.get(*a.material));
+      if (a.material2) fill_from_material(f2, db.get(*a.material2));
+    }
+    const ElasticMaterial m1 = material_from(f1, "");
+    if (!f2.youngs) f2.youngs = f1.youngs;
+    if (!f2.poisson) f2.poisson = f1.poisson;
+    if (!f2.density) f2.density = f1.density;
+    if (!f2.damping) f2.damping = f1.damping;
     const ElasticMaterial m2 = material_from(f2, "2");
     if (!a.first.radius) throw InputError("--radius is required (or use --beta)");
     require_positive("--radius", *a.first.radius, "m");
@@ -283,6 +300,11 @@ void add_collide_command(CLI::App& app) {
       "peak force. Give the material and geometry (SI units), or --beta for the dimensionless form.\n"
       "Example: grainscale collide --youngs 20.6e10 --poisson 0.29 --density 7700 --damping 2e-5 \\\n"
       "           --radius 0.1 --speed 1");
+  cmd->add_option("--material", args->material,
+                  "body 1's material from the materials database (name or alias); explicit --youngs,\n"
+                  "--poisson, --density, --damping override its values");
+  cmd->add_option("--material2", args->material2, "body 2's material (default: body 1's); --youngs2 etc. override it");
+  cmd->add_option("--db", args->db.db, "user materials database (see grainscale materials --help)");
   cmd->add_option("--youngs", args->first.youngs, "Young's modulus Y of body 1 [Pa]");
   cmd->add_option("--poisson", args->first.poisson, "Poisson ratio nu of body 1, in (-1, 0.5)");
   cmd->add_option("--density", args->first.density, "density rho of body 1 [kg/m^3]");
