@@ -19,3 +19,6 @@ endfunction()
 
 grainscale_add_test(contact)
 grainscale_add_test(collision)
+grainscale_add_test(materials)
+# The tests inspect user databases directly (journal mode, a second connection holding a lock).
+target_link_libraries(test_materials PRIVATE SQLite::SQLite3)
