@@ -102,11 +102,13 @@ struct MaterialDatabase::Impl {
     try {
       if (!has_any_table(user)) return;  // a new, empty file: the first write creates the schema
     } catch (const DatabaseError&) {
-      const int code = sqlite3_errcode(user.get());
+      const int code = sqlite3_errcode(user.get()) & 0xff;  // primary code of an extended one
       const char* hint = code == SQLITE_NOTADB || code == SQLITE_CORRUPT
                              ? " (the file is corrupt, or not an SQLite database)"
-                         : code == SQLITE_CANTOPEN ? " (check the permissions of the file and its directory)"
-                                                   : "";
+                         : code == SQLITE_CANTOPEN || code == SQLITE_READONLY
+                             ? " (read-only file or directory? check the permissions of both: even reading a WAL "
+                               "database needs to create its -shm file next to it)"
+                             : "";
       throw DatabaseError(user_label() + " cannot be read: " + sqlite3_errmsg(user.get()) + hint);
     }
     const auto version = detail::schema_version(user);

@@ -22,3 +22,6 @@ grainscale_add_test(collision)
 grainscale_add_test(materials)
 # The tests inspect user databases directly (journal mode, a second connection holding a lock).
 target_link_libraries(test_materials PRIVATE SQLite::SQLite3)
+grainscale_add_test(materials_cli)
+target_link_libraries(test_materials_cli PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json)
+add_dependencies(test_materials_cli grainscale_cli)
