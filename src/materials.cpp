@@ -157,7 +157,12 @@ struct MaterialDatabase::Impl {
           throw DatabaseError(user_label() + ": cannot create directory '" + parent.string() + "': " + ec.message());
         }
       }
-      open_user(SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+      try {
+        open_user(SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+      } catch (const DatabaseError& e) {
+        throw DatabaseError(std::string(e.what()) + " (is the directory '" +
+                            (parent.empty() ? std::string(".") : parent.string()) + "' writable?)");
+      }
       check_user_schema();  // another process may have created it a moment ago
     }
     if (sqlite3_db_readonly(user.get(), "main") == 1) {
