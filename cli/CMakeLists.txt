@@ -4,6 +4,7 @@ add_executable(grainscale_cli
   collide_command.cpp
   simulate_command.cpp
   simulate_scene.cpp
+  materials_command.cpp
 )
 set_target_properties(grainscale_cli PROPERTIES OUTPUT_NAME grainscale)
 target_link_libraries(grainscale_cli PRIVATE grainscale::grainscale grainscale_warnings

@@ -9,5 +9,6 @@ namespace grainscale::cli {
 
 void add_collide_command(CLI::App& app);
 void add_simulate_command(CLI::App& app);
+void add_materials_command(CLI::App& app);
 
 }  // namespace grainscale::cli
