@@ -22,6 +22,7 @@ find_package(NLopt 2.7 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(SQLite3 3.40 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
+find_package(Threads REQUIRED)
 
 add_library(grainscale_warnings INTERFACE)
 target_compile_options(grainscale_warnings INTERFACE -Wall -Wextra -Wpedantic)

@@ -19,3 +19,5 @@ endfunction()
 
 grainscale_add_test(contact)
 grainscale_add_test(collision)
+grainscale_add_test(master_curve)
+grainscale_add_test(verlet)
