@@ -2,3 +2,6 @@ add_executable(bench_collision bench_collision.cpp)
 target_link_libraries(bench_collision PRIVATE grainscale::grainscale grainscale_warnings)
 target_compile_definitions(bench_collision PRIVATE
   GRAINSCALE_REFERENCE_CSV="${PROJECT_SOURCE_DIR}/tests/data/collision_reference.csv")
+add_executable(bench_accuracy bench_accuracy.cpp)
+target_link_libraries(bench_accuracy PRIVATE grainscale::grainscale grainscale_warnings)
+target_include_directories(bench_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/src)

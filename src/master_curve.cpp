@@ -18,12 +18,38 @@ using namespace detail::master_curve_layout;
 double clenshaw(const double* c, double x) {
   double b1 = 0.0, b2 = 0.0;
   for (int j = kNodes - 1; j >= 1; --j) {
-    const double b0 = 2.0 * x * b1 - b2 + c[j];
+    const double b0 = 2.0 * x * b1 + (c[j] - b2);
     b2 = b1;
     b1 = b0;
   }
-  return x * b1 - b2 + c[0];
+  return x * b1 + (c[0] - b2);
 }
+
+// All three functions of a piece at x. The Chebyshev polynomials are shared and built by the
+// doubling formulas T_2j = 2 T_j^2 - 1, T_2j+1 = 2 T_j T_j+1 - x: a dependency depth of 5 instead
+// of Clenshaw's 23 serial steps, which is what keeps a full evaluation under 100 ns. For |x| <= 1
+// the doubling formulas lose at most a few ulps per level, far below the table's 1e-12.
+void evaluate_piece(const TablePiece& p, double x, double out[kFunctions]) {
+  double t[kNodes];
+  t[0] = 1.0;
+  t[1] = x;
+  for (int j = 2; j < kNodes; ++j) {
+    const int h = j / 2;
+    t[j] = (j % 2 == 0) ? 2.0 * t[h] * t[h] - 1.0 : 2.0 * t[h] * t[h + 1] - x;
+  }
+  for (int q = 0; q < kFunctions; ++q) {
+    const double* c = p.coeff[q];
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    for (int j = 0; j < kNodes; j += 4) {
+      s0 += c[j] * t[j];
+      s1 += c[j + 1] * t[j + 1];
+      s2 += c[j + 2] * t[j + 2];
+      s3 += c[j + 3] * t[j + 3];
+    }
+    out[q] = (s0 + s1) + (s2 + s3);
+  }
+}
+static_assert(kNodes % 4 == 0, "evaluate_piece sums in fours");
 
 struct Table {
   const TablePiece* small;
@@ -83,20 +109,22 @@ MasterCurvePoint master_curve(double beta, EndCriterion criterion) {
   const Table table = table_of(criterion);
   MasterCurvePoint r;
   if (beta <= kSmallBetaEnd) {
-    const double x = small_piece_x(beta);
-    const double rate = clenshaw(table.small->coeff[0], x);  // -ln(eps)/beta
+    double f[kFunctions];
+    evaluate_piece(*table.small, small_piece_x(beta), f);
+    const double rate = f[0];  // -ln(eps)/beta
     r.restitution = std::exp(-beta * rate);
     r.dissipated_fraction = -std::expm1(-2.0 * beta * rate);
-    r.duration = clenshaw(table.small->coeff[1], x);
-    r.max_overlap = clenshaw(table.small->coeff[2], x);
+    r.duration = f[1];
+    r.max_overlap = f[2];
   } else {
     double x = 0.0;
     const TablePiece& p = log_piece(table, std::log(beta), &x);
-    const double log_eps = clenshaw(p.coeff[0], x);
-    r.restitution = std::exp(log_eps);
-    r.dissipated_fraction = -std::expm1(2.0 * log_eps);
-    r.duration = std::exp(clenshaw(p.coeff[1], x));
-    r.max_overlap = std::exp(clenshaw(p.coeff[2], x));
+    double f[kFunctions];
+    evaluate_piece(p, x, f);
+    r.restitution = std::exp(f[0]);
+    r.dissipated_fraction = -std::expm1(2.0 * f[0]);
+    r.duration = std::exp(f[1]);
+    r.max_overlap = std::exp(f[2]);
   }
   return r;
 }

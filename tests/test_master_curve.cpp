@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
 
 #include "collision_reference.hpp"
 #include "grainscale/error.hpp"
@@ -48,8 +51,8 @@ Worst check_criterion(EndCriterion c) {
       if (e_dur > w.duration) { w.duration = e_dur; w.beta_duration = beta; }
       w.overlap = std::max(w.overlap, rel(m.max_overlap, ref.max_overlap));
       if (beta > 0) w.dissipated = std::max(w.dissipated, rel(m.dissipated_fraction, ref.dissipated_fraction));
-      // The fast path is the same interpolant.
-      REQUIRE(master_curve_restitution(beta, c) == m.restitution);
+      // The fast path is the same interpolant, summed by Clenshaw instead of doubling formulas.
+      REQUIRE(rel(master_curve_restitution(beta, c), m.restitution) < 1e-13);
     }
   }
   std::printf("master curve %s: max relative error restitution %.2e (beta %.4g), dissipated fraction %.2e, "
@@ -95,6 +98,41 @@ TEST_CASE("master curve agrees with the independent CollisionSolver") {
       CHECK(rel(m.duration, r.duration) < (c == EndCriterion::force ? 1e-9 : 1e-10));
     }
   }
+}
+
+TEST_CASE("master curve agrees with the independent high-precision table") {
+  // tests/data/collision_reference.csv: an independent high-precision computation (30 digits).
+  // It is the strongest check of the node values; skipped where the file is not present.
+  std::ifstream in(std::string(GRAINSCALE_TEST_DATA_DIR) + "/collision_reference.csv");
+  if (!in) {
+    WARN("tests/data/collision_reference.csv not present: check skipped");
+    return;
+  }
+  std::string line;
+  std::getline(in, line);
+  int rows = 0;
+  double worst_eps = 0, worst_diss = 0, worst_dur = 0, worst_overlap = 0;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string f[6];
+    for (auto& x : f) std::getline(ss, x, ',');
+    const double beta = std::stod(f[0]);
+    const EndCriterion c = f[1] == "force" ? EndCriterion::force : EndCriterion::overlap;
+    if (!master_curve_covers(beta)) continue;
+    const MasterCurvePoint m = master_curve(beta, c);
+    worst_eps = std::max(worst_eps, rel(m.restitution, std::stod(f[2])));
+    if (beta > 0) worst_diss = std::max(worst_diss, rel(m.dissipated_fraction, std::stod(f[3])));
+    worst_dur = std::max(worst_dur, rel(m.duration, std::stod(f[4])));
+    worst_overlap = std::max(worst_overlap, rel(m.max_overlap, std::stod(f[5])));
+    ++rows;
+  }
+  std::printf("master curve vs high-precision table (%d rows): max relative error restitution %.2e, dissipated "
+              "fraction %.2e, duration %.2e, max overlap %.2e\n", rows, worst_eps, worst_diss, worst_dur, worst_overlap);
+  CHECK(rows > 10);
+  CHECK(worst_eps < kMasterCurveRelativeErrorBound);
+  CHECK(worst_diss < kMasterCurveRelativeErrorBound);
+  CHECK(worst_dur < kMasterCurveRelativeErrorBound);
+  CHECK(worst_overlap < kMasterCurveRelativeErrorBound);
 }
 
 TEST_CASE("master curve exact anchors") {

@@ -23,7 +23,7 @@ struct WorkPrecisionOptions {
   std::vector<long> verlet_steps = {10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000};
   /// Wall time spent timing one (method, setting, beta), in seconds, in [0, 10]; the median of
   /// the repeats is reported (at least 3 repeats).
-  double timing_budget_s = 0.01;
+  double timing_budget_s = 0.02;
   /// Also compare the reference with this high-precision table (CSV: beta, criterion,
   /// restitution, dissipated_fraction, duration, ...); empty: no table.
   std::string reference_table_csv;
