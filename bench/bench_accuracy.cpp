@@ -1,9 +1,10 @@
 // Benchmark: (1) median time of one master curve evaluation; (2) time per restitution evaluation
 // at matched accuracy (relative error <= 1e-8 at every beta of the study's default set) of
 // CVODE in its best set-up, the master curve and DEM-style velocity Verlet. Not run by the tests;
-// results in docs/PERFORMANCE.md. Usage: bench_accuracy [overlap|force]
+// results in docs/PERFORMANCE.md. Times are CPU time of the thread (median of repeats).
+// Usage: bench_accuracy [overlap|force]
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -15,22 +16,40 @@
 #include "grainscale/verlet.hpp"
 
 using namespace grainscale;
-using Clock = std::chrono::steady_clock;
 
 namespace {
 
+// CPU time of the calling thread, in seconds: on a shared machine, time spent descheduled
+// does not count against the method being timed (wall time did, by factors up to 3 here).
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 volatile double g_sink = 0.0;
 
+// Median CPU time per call, in microseconds. Reading the thread CPU clock costs ~3 us on this
+// VM, so calls are batched until one sample lasts >= 1 ms (clock share below 0.3%).
 template <typename Fn>
-double median_us(Fn&& fn, int samples, long batch) {
+double median_us(Fn&& fn, int samples) {
+  long batch = 1;
+  for (;;) {
+    const double t0 = thread_cpu_s();
+    double acc = 0.0;
+    for (long i = 0; i < batch; ++i) acc += fn(i);
+    g_sink = g_sink + acc;
+    if (thread_cpu_s() - t0 >= 1e-3 || batch >= (1L << 24)) break;
+    batch *= 2;
+  }
   std::vector<double> t;
   for (int s = 0; s < samples; ++s) {
     double acc = 0.0;
-    const auto t0 = Clock::now();
+    const double t0 = thread_cpu_s();
     for (long i = 0; i < batch; ++i) acc += fn(i);
-    const auto t1 = Clock::now();
+    const double t1 = thread_cpu_s();
     g_sink = g_sink + acc;
-    t.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count() / static_cast<double>(batch));
+    t.push_back(1e6 * (t1 - t0) / static_cast<double>(batch));
   }
   std::nth_element(t.begin(), t.begin() + t.size() / 2, t.end());
   return t[t.size() / 2];
@@ -43,9 +62,9 @@ void master_curve_timing(EndCriterion c) {
   // 1024 betas spread log-uniformly over [1e-4, 1e4], plus 0: every piece is visited.
   std::vector<double> betas{0.0};
   for (int i = 0; i < 1023; ++i) betas.push_back(std::pow(10.0, -4.0 + 8.0 * i / 1022.0));
-  const double full = median_us([&](long i) { return master_curve(betas[i & 1023], c).duration; }, 301, 4096);
-  const double eps = median_us([&](long i) { return master_curve_restitution(betas[i & 1023], c); }, 301, 4096);
-  const double one = median_us([&](long) { return master_curve(1.0, c).restitution; }, 301, 4096);
+  const double full = median_us([&](long i) { return master_curve(betas[i & 1023], c).duration; }, 101);
+  const double eps = median_us([&](long i) { return master_curve_restitution(betas[i & 1023], c); }, 101);
+  const double one = median_us([&](long) { return master_curve(1.0, c).restitution; }, 101);
   std::printf("master curve (%s): median %.1f ns per master_curve() (all values, betas spread over [0, 1e4]), "
               "%.1f ns per master_curve_restitution(), %.1f ns at fixed beta = 1\n",
               to_string(c), full * 1e3, eps * 1e3, one * 1e3);
@@ -62,7 +81,7 @@ Run measure(const std::vector<double>& ref, Eval&& eval, int samples) {
   for (std::size_t i = 0; i < kBetas.size(); ++i) {
     const double eps = eval(kBetas[i]);
     r.max_error = std::max(r.max_error, std::fabs(eps - ref[i]) / ref[i]);
-    r.time_us += median_us([&](long) { return eval(kBetas[i]); }, samples, 1) / static_cast<double>(kBetas.size());
+    r.time_us += median_us([&](long) { return eval(kBetas[i]); }, samples) / static_cast<double>(kBetas.size());
   }
   return r;
 }

@@ -107,7 +107,7 @@ void print_table(const WorkPrecisionStudy& s) {
   for (std::size_t i = 0; i < s.options.betas.size(); ++i) std::printf("%s%s", i ? ", " : "", short_number(s.options.betas[i]).c_str());
   std::printf("}\n");
   std::printf("  errors: relative to the reference, maximum over the betas; time: mean over the betas of the\n"
-              "  median wall time per evaluation; steps and rhs evaluations: mean per evaluation\n");
+              "  median CPU time per evaluation; steps and rhs evaluations: mean per evaluation\n");
   std::printf("  reference: %s\n", r.description.c_str());
   std::printf("  cross-check: %s:\n    largest difference %.2e in restitution, %.2e in duration\n", r.cross_check.c_str(),
               r.cross_check_restitution, r.cross_check_duration);
@@ -123,12 +123,15 @@ void print_table(const WorkPrecisionStudy& s) {
                 p.all_ended ? "" : "  (some did not end)");
   }
   const Floor f = floor_of(s);
-  std::printf("\n  floor: CVODE's error stops falling at %.1e in restitution (%s) and %.1e in duration (%s).\n",
-              f.restitution, f.restitution_at.c_str(), f.duration, f.duration_at.c_str());
-  std::printf("  Below ~1e-12 the floor is set by double precision in the end-time location and the\n"
-              "  restitution (eps from sqrt(1 - D) or -x'), and by the reference's own uncertainty (cross-check\n"
-              "  above); tighter rel_tol then only adds steps. The master curve's proven bound is %.0e.\n",
-              kMasterCurveRelativeErrorBound);
+  const double measurable = std::max({r.cross_check_restitution, r.table_restitution, 1e-16});
+  std::printf("\n  smallest CVODE error: %.1e in restitution (%s), %.1e in duration (%s).\n", f.restitution,
+              f.restitution_at.c_str(), f.duration, f.duration_at.c_str());
+  std::printf("  floor: errors below the reference's uncertainty (%.1e: its cross-check difference) cannot be\n"
+              "  measured; CVODE's own floor is ~1e-12 in double precision (end time located to ~1e-15 in sigma,\n"
+              "  eps from sqrt(1 - D) or -x'), reached where rel_tol <= 1e-11 and eps is not small. Where eps is\n"
+              "  small (beta >= 10, overlap end) CVODE's relative error in eps is set by abs_tol (1e-3 rel_tol on\n"
+              "  x'), not rel_tol, and stays ~50 rel_tol. The master curve's proven bound is %.0e.\n",
+              measurable, kMasterCurveRelativeErrorBound);
   std::printf("  wall time %.1f s\n", s.wall_time_s);
 }
 
@@ -253,7 +256,7 @@ std::string study_svg(const WorkPrecisionStudy& s) {
   std::snprintf(note, sizeof note, "reference cross-check difference: %.1e (restitution), %.1e (duration)",
                 s.reference.cross_check_restitution, s.reference.cross_check_duration);
   os << "<text x='570' y='475' font-size='11'>" << note << "</text>\n"
-     << "<text x='570' y='490' font-size='11'>errors below 1e-14 are drawn at 1e-14; times: median, this machine</text>\n"
+     << "<text x='570' y='490' font-size='11'>errors below 1e-14 are drawn at 1e-14; times: median CPU time</text>\n"
      << "</svg>\n";
   return os.str();
 }

@@ -26,6 +26,7 @@ add_library(grainscale
   ${GRAINSCALE_MASTER_CURVE_TABLE}
   verlet.cpp
   accuracy.cpp
+  small_vector_ops.cpp
 )
 set_source_files_properties(${GRAINSCALE_MASTER_CURVE_TABLE} PROPERTIES HEADER_FILE_ONLY ON)
 add_library(grainscale::grainscale ALIAS grainscale)

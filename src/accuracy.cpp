@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -15,6 +16,14 @@
 namespace grainscale {
 namespace {
 
+// CPU time of the calling thread, in seconds: on a shared machine, time spent descheduled
+// does not count against the method being timed (wall time did, by factors up to 3 here).
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 using Clock = std::chrono::steady_clock;
 
 double relative_difference(double value, double reference) {
@@ -23,24 +32,29 @@ double relative_difference(double value, double reference) {
 
 volatile double g_sink = 0.0;  // keeps timed calls from being optimised away
 
-// Median wall time per call of `fn` (returns a value to sink), in microseconds. Calls are
-// batched so one timed sample lasts >= ~20 us (clock resolution and overhead are ~20-50 ns).
+// Median CPU time per call of `fn` (returns a value to sink), in microseconds. Reading the
+// thread CPU clock costs ~3 us on this VM (a system call), so calls are batched until one timed
+// sample lasts >= 1 ms, which keeps the clock's share below 0.3%.
 template <typename Fn>
 double median_time_us(Fn&& fn, double budget_s) {
-  auto t0 = Clock::now();
-  g_sink = g_sink + fn();
-  const double first = std::chrono::duration<double>(Clock::now() - t0).count();
-  const long batch = std::max(1L, static_cast<long>(20e-6 / std::max(first, 1e-9)));
-  std::vector<double> samples;
-  const auto start = Clock::now();
-  while (samples.size() < 3 ||
-         (std::chrono::duration<double>(Clock::now() - start).count() < budget_s && samples.size() < 10000)) {
-    t0 = Clock::now();
+  long batch = 1;
+  for (;;) {
+    const double t0 = thread_cpu_s();
     double acc = 0.0;
     for (long i = 0; i < batch; ++i) acc += fn();
-    const auto t1 = Clock::now();
     g_sink = g_sink + acc;
-    samples.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count() / static_cast<double>(batch));
+    if (thread_cpu_s() - t0 >= 1e-3 || batch >= (1L << 24)) break;
+    batch *= 2;
+  }
+  std::vector<double> samples;
+  const double start = thread_cpu_s();
+  while (samples.size() < 3 || (thread_cpu_s() - start < budget_s && samples.size() < 10000)) {
+    const double t0 = thread_cpu_s();
+    double acc = 0.0;
+    for (long i = 0; i < batch; ++i) acc += fn();
+    const double t1 = thread_cpu_s();
+    g_sink = g_sink + acc;
+    samples.push_back(1e6 * (t1 - t0) / static_cast<double>(batch));
   }
   std::nth_element(samples.begin(), samples.begin() + samples.size() / 2, samples.end());
   return samples[samples.size() / 2];

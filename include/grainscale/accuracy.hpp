@@ -2,7 +2,7 @@
 // `grainscale accuracy` and docs/PERFORMANCE.md. For each method (CVODE Adams, CVODE BDF, CVODE's
 // automatic choice, the master curve, DEM-style velocity Verlet) and each setting (rel_tol or
 // steps per collision), the achieved relative error in restitution and duration against an
-// independent reference, and the median wall time per evaluation.
+// independent reference, and the median CPU time per evaluation.
 #pragma once
 
 #include <functional>
@@ -21,7 +21,7 @@ struct WorkPrecisionOptions {
   std::vector<double> rel_tols = {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12};
   /// Verlet steps per collision, each in [2, 1e6].
   std::vector<long> verlet_steps = {10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000};
-  /// Wall time spent timing one (method, setting, beta), in seconds, in [0, 10]; the median of
+  /// CPU time spent timing one (method, setting, beta), in seconds, in [0, 10]; the median of
   /// the repeats is reported (at least 3 repeats).
   double timing_budget_s = 0.02;
   /// Also compare the reference with this high-precision table (CSV: beta, criterion,
@@ -38,7 +38,7 @@ struct WorkPrecisionSample {
   bool ended = false;
   double restitution_error = 0.0;  ///< |eps - eps_ref| / eps_ref
   double duration_error = 0.0;     ///< |s - s_ref| / s_ref
-  double time_us = 0.0;            ///< median wall time per evaluation
+  double time_us = 0.0;            ///< median CPU time (thread) per evaluation
   long steps = 0;
   long rhs_evals = 0;              ///< right-hand-side (force) evaluations
 };
