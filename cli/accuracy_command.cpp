@@ -256,7 +256,7 @@ std::string study_svg(const WorkPrecisionStudy& s) {
   std::snprintf(note, sizeof note, "reference cross-check difference: %.1e (restitution), %.1e (duration)",
                 s.reference.cross_check_restitution, s.reference.cross_check_duration);
   os << "<text x='570' y='475' font-size='11'>" << note << "</text>\n"
-     << "<text x='570' y='490' font-size='11'>errors below 1e-14 are drawn at 1e-14; times: median CPU time</text>\n"
+     << "<text x='570' y='490' font-size='11'>errors are drawn clamped to [1e-14, 1]; times: median CPU time</text>\n"
      << "</svg>\n";
   return os.str();
 }

@@ -168,10 +168,12 @@ CollisionEvaluator::CollisionEvaluator(CollisionEvaluator&&) noexcept = default;
 CollisionEvaluator& CollisionEvaluator::operator=(CollisionEvaluator&&) noexcept = default;
 
 double CollisionEvaluator::solver_rel_tol(double required_accuracy) {
-  // CollisionSolver's achieved relative error in restitution and duration stays below
-  // rel_tol (work-precision study, docs/PERFORMANCE.md); a factor 10 of margin, clamped to the
-  // range CVODE accepts.
-  return std::clamp(0.1 * required_accuracy, 2e-14, 1e-3);
+  // Measured (docs/PERFORMANCE.md, "Work-precision study"): with pure relative error control
+  // (abs_tol 1e-30), CollisionSolver's relative error in restitution stays below 62 rel_tol for
+  // rel_tol in [1e-10, 1e-4] and beta in [1e-3, 100], both ends (force end: below 3 rel_tol).
+  // With the default abs_tol it does not: eps ~ 10 beta^-5 is then resolved only in absolute
+  // terms. A factor 100 keeps the achieved error below the required accuracy.
+  return std::clamp(0.01 * required_accuracy, 2e-14, 1e-3);
 }
 
 CollisionEstimate CollisionEvaluator::evaluate(double beta, EndCriterion criterion) {
@@ -189,6 +191,8 @@ CollisionEstimate CollisionEvaluator::evaluate(double beta, EndCriterion criteri
   if (!solver_ || solver_->options().rel_tol != rel_tol) {
     CollisionOptions options;
     options.rel_tol = rel_tol;
+    options.abs_tol = 1e-30;  // pure relative control: keeps tiny eps accurate in relative terms
+    options.max_steps = 10'000'000;
     solver_ = std::make_unique<CollisionSolver>(options);
   }
   const CollisionResult r = solver_->solve(beta, criterion);

@@ -1,6 +1,6 @@
 // grainscale/master_curve.hpp — restitution, duration and maximum overlap as universal functions
-// of beta (DESIGN.md §2), per end criterion, evaluated from a precomputed table in ~50 ns instead
-// of a CVODE solve (~0.1-10 ms).
+// of beta (DESIGN.md §2), per end criterion, evaluated from a precomputed table in 60-90 ns instead
+// of a CVODE solve (0.05-1 ms); see docs/PERFORMANCE.md.
 //
 // How the table is made. At build time, `grainscale_master_curve_generator` (src/) solves the
 // dimensionless collision at Chebyshev nodes with a high-precision CVODE formulation of its own
@@ -20,13 +20,14 @@
 // hold ln(eps), ln(s_end), ln(x_max) (for the overlap end eps falls like 10.07 beta^-5, 19
 // decades over the table). 24 nodes per piece and function.
 //
-// Error bound. Relative error in restitution, dissipated fraction... (see kMasterCurveRelativeErrorBound):
-// the bound 1e-10 is checked, for both criteria and for restitution, duration and maximum
-// overlap, by tests/test_master_curve.cpp at the points where the interpolation error of every
-// piece peaks — the Chebyshev extrema, which lie between the nodes — against direct solves
-// (measured: below 1e-11 everywhere, see docs/PERFORMANCE.md). The node values themselves agree
-// with an independent CVODE solve (CollisionSolver, other formulation) to ~1e-12.
-//
+// Error bound. kMasterCurveRelativeErrorBound = 1e-10 (relative, for restitution, dissipated
+// fraction, duration and maximum overlap, both criteria, beta in [0, 1e4]) is checked by
+// tests/test_master_curve.cpp (a) at the points where the interpolation error of every piece
+// peaks — the Chebyshev extrema, which lie between the nodes, and the piece ends — against direct
+// reference solves (measured maximum 1.2e-12), (b) against the independent 30-digit table
+// tests/data/collision_reference.csv (measured maximum 8.4e-12, beta from 0 to 1e4), and (c)
+// against CollisionSolver, a second formulation. The generator's Chebyshev tail estimate is
+// below 7.5e-13 in every piece. Figures: docs/PERFORMANCE.md, "Work-precision study".
 // Beyond beta = 1e4: the overlap end's restitution follows eps = C beta^-5 exactly up to
 // exponentially small terms (the equation is invariant under x -> beta^-4 X, s -> beta T, and the
 // exit speed of the rescaled problem no longer depends on its huge initial speed); eps beta^5 is
