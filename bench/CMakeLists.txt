@@ -5,3 +5,7 @@ target_compile_definitions(bench_collision PRIVATE
 # The baseline inside bench_collision calls CVODE directly.
 target_link_libraries(bench_collision PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
                       SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared)
+
+add_executable(bench_accuracy bench_accuracy.cpp)
+target_link_libraries(bench_accuracy PRIVATE grainscale::grainscale grainscale_warnings)
+target_include_directories(bench_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/src)

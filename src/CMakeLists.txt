@@ -1,3 +1,23 @@
+# Build-time tool: writes the master curve table (see include/grainscale/master_curve.hpp).
+add_executable(grainscale_master_curve_generator
+  master_curve_generator.cpp
+  collision_reference.cpp
+  numeric_format.cpp
+)
+target_include_directories(grainscale_master_curve_generator PRIVATE
+  ${PROJECT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(grainscale_master_curve_generator PRIVATE grainscale_warnings
+  SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
+  SUNDIALS::sunlinsoldense_shared SUNDIALS::sunnonlinsolfixedpoint_shared Threads::Threads)
+set(GRAINSCALE_MASTER_CURVE_TABLE ${CMAKE_CURRENT_BINARY_DIR}/master_curve_table.inc)
+add_custom_command(
+  OUTPUT ${GRAINSCALE_MASTER_CURVE_TABLE}
+  COMMAND grainscale_master_curve_generator ${GRAINSCALE_MASTER_CURVE_TABLE}
+  DEPENDS grainscale_master_curve_generator
+  COMMENT "Generating the master curve table (reference CVODE solves at Chebyshev nodes)"
+  VERBATIM)
+
+
 # The material record, its CSV/JSON formats and its SQLite table: compiled once, used by the
 # library and by the build step that creates and embeds the shipped database.
 add_library(grainscale_material_rows OBJECT
@@ -35,6 +55,11 @@ add_custom_command(
 add_library(grainscale
   contact.cpp
   collision.cpp
+  collision_reference.cpp
+  master_curve.cpp
+  ${GRAINSCALE_MASTER_CURVE_TABLE}
+  verlet.cpp
+  accuracy.cpp
   small_vector_ops.cpp
   lammps.cpp
   density_profile.cpp
@@ -42,10 +67,11 @@ add_library(grainscale
   ${GRAINSCALE_SHIPPED_DB_CPP}
   $<TARGET_OBJECTS:grainscale_material_rows>
 )
+set_source_files_properties(${GRAINSCALE_MASTER_CURVE_TABLE} PROPERTIES HEADER_FILE_ONLY ON)
 add_library(grainscale::grainscale ALIAS grainscale)
 target_include_directories(grainscale
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(grainscale
   PRIVATE grainscale_warnings
           SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
