@@ -25,13 +25,15 @@ namespace grainscale {
 //   0: the end of the collision — u (overlap criterion) or (5/4) u^2 + beta v (force criterion:
 //      the force u ((5/4) u^2 + beta v) turns attractive);
 //   1: v, the turning point (maximum overlap);
-//   2: d force/d sigma (peak force).
+//   2: d force/d sigma (peak force);
+//   3: overlap end only: the force bracket (5/4) u|u| + beta v, where the creeping phase begins
+//      (dv/dsigma = 0: v has its most negative value and decays to -eps from there).
 // ---------------------------------------------------------------------------------------------
 namespace {
 
 constexpr int kStates = static_cast<int>(detail::kSmallVectorLength);
 enum State { U = 0, V = 1, S = 2, W = 3 };
-constexpr int kRoots = 3;
+constexpr int kRoots = 4;
 
 struct Problem {
   double beta = 0.0;
@@ -41,6 +43,9 @@ struct Problem {
   // (at very large beta the peak-force function stays within rounding of zero for a while).
   bool turned = false;
   bool peaked = false;
+  // Overlap end only: the force has turned attractive-in-principle, i.e. v has passed its most
+  // negative value; from here the bodies creep apart and v decays monotonically to -eps.
+  bool creeping = false;
 };
 
 double dimensionless_force(double u, double v, double beta) {
@@ -83,6 +88,7 @@ int roots(sunrealtype, N_Vector y, sunrealtype* g, void* data) {
   // still shows a sign change.
   g[0] = p->force_end ? 1.25 * u * std::fabs(u) + b * v : u;
   g[1] = p->turned ? -1.0 : v;
+  g[3] = (p->force_end || p->creeping) ? -1.0 : 1.25 * u * std::fabs(u) + b * v;
   // d/dsigma of the force f = (5/4) u^3 + beta u v.
   g[2] = p->peaked ? -1.0
                    : 1.875 * u * u * v + 0.5 * b * v * v - 1.25 * b * u * u * u * u * u -
@@ -99,6 +105,26 @@ void capture_error(int code, const char* module, const char* function, char* msg
 // x ~ exp(-5 s / (4 beta)) until inertia takes over near x ~ beta^-4, so sigma_end = int ds/u
 // grows like a power of beta; the bound leaves a wide margin over the measured sigma_end.
 double sigma_horizon(double beta) { return 100.0 * std::pow(1.0 + beta, 4.0) + 1000.0; }
+
+constexpr double kBdfTighterBy = 0.1;
+
+struct SolutionScale {
+  double u = 1.0, v = 1.0;
+};
+
+// Conservative (smaller than actual) sizes of u and v near the end of the collision; measured
+// against the high-precision table (tests/data/collision_reference.csv).
+SolutionScale solution_scale(double beta, EndCriterion criterion) {
+  SolutionScale s;
+  if (beta <= 1.0) return s;
+  if (criterion == EndCriterion::overlap) {
+    s.v = std::min(1.0, 10.0 * std::pow(beta, -5.0));
+    s.u = std::min(1.0, std::pow(beta, -2.0));
+  } else {
+    s.v = std::min(1.0, 0.5 * std::pow(beta, -1.7));
+  }
+  return s;
+}
 
 void check_flag(int flag, const char* call) {
   if (flag < 0) throw SolverError(std::string("CVODE call ") + call + " failed with flag " +
@@ -197,7 +223,7 @@ struct CollisionSolver::Impl {
     check_flag(CVodeInit(mem, rhs, 0.0, it.y.get()), "CVodeInit");
     check_flag(CVodeSetUserData(mem, &problem), "CVodeSetUserData");
     check_flag(CVodeRootInit(mem, kRoots, roots), "CVodeRootInit");
-    int directions[kRoots] = {-1, -1, -1};
+    int directions[kRoots] = {-1, -1, -1, -1};
     check_flag(CVodeSetRootDirection(mem, directions), "CVodeSetRootDirection");
     check_flag(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
     if (m == IntegrationMethod::bdf) {
@@ -239,12 +265,11 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
   problem.beta = beta;
   // With beta = 0 the force never turns attractive before the overlap closes: both ends agree.
   problem.force_end = (criterion == EndCriterion::force) && beta > 0.0;
-  problem.turned = problem.peaked = false;
+  problem.turned = problem.peaked = problem.creeping = false;
 
   const IntegrationMethod method = choose(beta, criterion);
-  // Adams then BDF: the compression is cheap for Adams; after the turning point the overlap
-  // end's creeping phase is stiff (eigenvalue -beta u^2 in sigma) and BDF takes over.
-  const bool switch_at_turn = method == IntegrationMethod::adams_then_bdf;
+  const bool switch_to_bdf = method == IntegrationMethod::adams_then_bdf;
+  bool creep_started = false;
   Integrator* it = &integrator(method == IntegrationMethod::bdf ? IntegrationMethod::bdf
                                                                 : IntegrationMethod::adams);
   double* Y = N_VGetArrayPointer(it->y.get());
@@ -252,15 +277,27 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
 
   const double rtol = options.rel_tol;
   const double atol = options.abs_tol > 0.0 ? options.abs_tol : rtol * 1e-3;
-  auto start = [&](Integrator& in, double sigma0) {
+  auto set_tolerances = [&](Integrator& in, bool bdf) {
+    // BDF (order <= 5) over the long creeping phase accumulates global error of 15-50 times its
+    // local tolerance (measured against the reference table); a tenfold tighter local tolerance
+    // brings the restitution error back to the requested size.
+    const double phase_rtol = bdf ? rtol * kBdfTighterBy : rtol;
+    const double phase_atol = bdf ? atol * kBdfTighterBy : atol;
     double* A = N_VGetArrayPointer(in.abstol.get());
-    A[U] = atol; A[V] = atol; A[S] = atol;
+    // u and v end far below 1 at large beta (overlap end: eps = 10.07 beta^-5, u ~ beta^-2 in
+    // the last, inertial stage; force end: eps ~ beta^-1.7): absolute tolerances scaled to those
+    // sizes keep the small final speed accurate in relative terms.
+    const SolutionScale scale = problem.creeping ? solution_scale(beta, criterion) : SolutionScale{};
+    A[U] = phase_atol * scale.u; A[V] = phase_atol * scale.v; A[S] = phase_atol;
     // W is of order beta for small beta: an absolute tolerance relative to that keeps
     // 1 - eps^2 accurate in relative terms down to beta = 1e-12 and below.
-    A[W] = std::max(atol * std::min(beta, 1.0), 1e-300);
+    A[W] = std::max(phase_atol * std::min(beta, 1.0), 1e-300);
+    check_flag(CVodeSVtolerances(in.mem.get(), phase_rtol, in.abstol.get()), "CVodeSVtolerances");
+  };
+  auto start = [&](Integrator& in, double sigma0, bool bdf) {
     void* m = in.mem.get();
     check_flag(CVodeReInit(m, sigma0, in.y.get()), "CVodeReInit");
-    check_flag(CVodeSVtolerances(m, rtol, in.abstol.get()), "CVodeSVtolerances");
+    set_tolerances(in, bdf);
     check_flag(CVodeSetMaxNumSteps(m, options.max_steps), "CVodeSetMaxNumSteps");
   };
   SolverStats& st = r.solver;
@@ -280,8 +317,8 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
   };
 
   last_error.clear();
-  start(*it, 0.0);
   bool on_bdf = method == IntegrationMethod::bdf;
+  start(*it, 0.0, on_bdf);
 
   const double horizon = sigma_horizon(beta);
   const int mode = traj ? CV_ONE_STEP : CV_NORMAL;
@@ -295,7 +332,7 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
   for (;;) {
     const int flag = CVode(it->mem.get(), horizon, it->y.get(), &sigma, mode);
     if (flag == CV_ROOT_RETURN) {
-      int found[kRoots] = {0, 0, 0};
+      int found[kRoots] = {0, 0, 0, 0};
       CVodeGetRootInfo(it->mem.get(), found);
       if (found[1]) {
         max_overlap = Y[U] * Y[U];
@@ -305,6 +342,7 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
         peak_force = dimensionless_force(Y[U], Y[V], beta);
         problem.peaked = true;
       }
+      if (found[3]) problem.creeping = true;
       if (found[0]) {
         r.ended = true;
         r.termination = Termination::ended;
@@ -327,14 +365,22 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
       traj->push_back({Y[S], Y[U] * Y[U], Y[V], dimensionless_force(Y[U], Y[V], beta)});
     }
     if (r.ended || flag < 0 || (flag != CV_ROOT_RETURN && sigma >= horizon)) break;
-    if (switch_at_turn && problem.turned && !on_bdf) {
-      collect(*it, false);
-      Integrator& next = integrator(IntegrationMethod::bdf);
-      N_VScale(1.0, it->y.get(), next.y.get());
-      it = &next;
-      Y = N_VGetArrayPointer(it->y.get());
-      start(*it, sigma);
-      on_bdf = true;
+    if (flag == CV_ROOT_RETURN && problem.creeping && !creep_started) {
+      // Adams then BDF: the compression is cheap for Adams; the creeping phase is stiff for it
+      // (eigenvalue -beta u^2 in sigma), BDF takes over. Either way the tolerances now follow
+      // the small sizes u and v decay to.
+      // CVODE cannot change tolerances in mid-integration (CVodeSVtolerances needs the set-up
+      // that only a (re)initialisation does), so the integrator restarts from the current state.
+      creep_started = true;
+      collect(*it, on_bdf);
+      if (switch_to_bdf && !on_bdf) {
+        Integrator& next = integrator(IntegrationMethod::bdf);
+        N_VScale(1.0, it->y.get(), next.y.get());
+        it = &next;
+        Y = N_VGetArrayPointer(it->y.get());
+        on_bdf = true;
+      }
+      start(*it, sigma, on_bdf);
     }
   }
 
