@@ -1,0 +1,103 @@
+// grainscale/scene.hpp — a granular system as the user describes it (scene file, JSON version 1;
+// schema in docs/scene.md): its effects, materials, lengths, impact speeds, observation times and
+// lab limits. All values SI. Material names are resolved through a MaterialResolver, the seam to
+// the materials database; builtin_material_resolver() knows only the paper's two materials.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "grainscale/contact.hpp"
+#include "grainscale/effects.hpp"
+
+namespace grainscale {
+
+/// A material as a scene uses it (resolved name + inline overrides).
+struct SceneMaterial {
+  std::string name;
+  double youngs_modulus_pa = 0.0;
+  double poisson_ratio = 0.0;
+  double density_kg_m3 = 0.0;
+  std::optional<double> damping_s;            ///< viscoelastic constant A [s]
+  std::optional<double> friction;             ///< Coulomb friction coefficient mu
+  std::optional<double> rolling_friction;     ///< rolling-friction coefficient mu_r
+  std::optional<double> surface_energy_j_m2;  ///< surface energy gamma [J/m^2]
+  std::string source;                         ///< provenance of the numbers
+
+  ElasticMaterial elastic() const;
+};
+
+/// Looks a material name up. `find` returns nullopt when the name is unknown; `description`
+/// says what was searched, for messages ("built-in table (steel, plexiglass)").
+/// To plug in the materials database, wrap MaterialDatabase::find in `find`.
+struct MaterialResolver {
+  std::function<std::optional<SceneMaterial>(const std::string& name)> find;
+  std::string description;
+};
+
+/// The fallback resolver: the paper's two rows only, steel (Y = 2.06e11 Pa, nu = 0.29,
+/// rho = 7700 kg/m^3) and plexiglass (Y = 3.2e9 Pa, nu = 0.35, rho = 1200 kg/m^3), source
+/// "Kuchling, Physik (1989), as cited by Pöschel et al. 2001". Neither has damping or friction.
+MaterialResolver builtin_material_resolver();
+
+struct Fluid {
+  std::optional<double> viscosity_pa_s;  ///< for stokes_drag
+  std::optional<double> density_kg_m3;   ///< for buoyancy
+};
+
+struct SpeedRange {
+  double min_m_s = 0.0;
+  double max_m_s = 0.0;
+};
+
+struct NamedLength {
+  std::string name;
+  double value_m = 0.0;
+};
+
+/// Lab limits. Either `alpha` is fixed, or it is chosen inside the bounds the others give.
+struct LabLimits {
+  std::optional<double> alpha;
+  std::optional<double> max_length_m;           ///< the largest scaled length must fit
+  std::optional<double> min_particle_radius_m;  ///< smallest scaled particle radius allowed
+  std::optional<double> max_particle_radius_m;  ///< largest scaled particle radius allowed
+  double centrifuge_min = 1.0;                  ///< centrifuge factor n range (n = 1: none)
+  double centrifuge_max = 1.0;
+  std::optional<double> time_factor;            ///< lambda, only when it is free (no gravity)
+};
+
+struct Scene {
+  int schema_version = 1;
+  std::string name;
+  std::string description;
+  std::vector<Effect> effects;
+  std::optional<double> gravity_m_s2;  ///< required with the gravity effect
+  SceneMaterial particles;
+  /// Required in scene files; a scene built in code (grainscale scale without a scene) may omit
+  /// it, and then no collision is solved.
+  std::optional<double> particle_radius_m;
+  bool radius_given_as_diameter = false;  ///< report the diameter as the user gave it
+  std::optional<SceneMaterial> wall;
+  std::optional<Fluid> fluid;
+  std::vector<NamedLength> lengths;    ///< scene lengths other than the particle radius
+  std::optional<SpeedRange> impact_speeds;  ///< required in scene files with viscoelastic
+  std::vector<double> observation_times_s;
+  LabLimits lab;
+
+  bool has(Effect effect) const;
+  /// Checks the cross-field rules (an effect's parameters present, the effects it needs listed,
+  /// ranges). Throws InputError naming the JSON pointer of the field, the value and what is allowed.
+  void validate() const;
+};
+
+/// Parses a scene document. `origin` (a file name) prefixes every message. Throws InputError
+/// with the JSON pointer for malformed JSON, wrong types, unknown keys, missing values, unit
+/// strings of the wrong dimension, out-of-range values and unused effect parameters.
+Scene parse_scene(const std::string& json_text, const MaterialResolver& resolver,
+                  const std::string& origin = "");
+/// Reads and parses a scene file (InputError when it cannot be read).
+Scene load_scene(const std::string& path, const MaterialResolver& resolver);
+
+}  // namespace grainscale

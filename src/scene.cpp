@@ -1,0 +1,633 @@
+#include "grainscale/scene.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "grainscale/error.hpp"
+#include "grainscale/units.hpp"
+#include "numeric_format.hpp"
+
+namespace grainscale {
+
+using nlohmann::json;
+
+// ---------------------------------------------------------------------------------------------
+// Materials
+// ---------------------------------------------------------------------------------------------
+
+ElasticMaterial SceneMaterial::elastic() const {
+  ElasticMaterial m;
+  m.youngs_modulus_pa = youngs_modulus_pa;
+  m.poisson_ratio = poisson_ratio;
+  m.density_kg_m3 = density_kg_m3;
+  m.damping_s = damping_s;
+  return m;
+}
+
+MaterialResolver builtin_material_resolver() {
+  MaterialResolver r;
+  r.description = "the built-in table (steel, plexiglass)";
+  r.find = [](const std::string& name) -> std::optional<SceneMaterial> {
+    // Pöschel, Saluëña & Schwager, PRE 64, 011308 (2001), worked example.
+    static const char* kSource = "Kuchling, Physik (1989), as cited by Pöschel et al. 2001";
+    SceneMaterial m;
+    m.name = name;
+    m.source = kSource;
+    if (name == "steel") {
+      m.youngs_modulus_pa = 2.06e11;
+      m.poisson_ratio = 0.29;
+      m.density_kg_m3 = 7700.0;
+      return m;
+    }
+    if (name == "plexiglass") {
+      m.youngs_modulus_pa = 3.2e9;
+      m.poisson_ratio = 0.35;
+      m.density_kg_m3 = 1200.0;
+      return m;
+    }
+    return std::nullopt;
+  };
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Cross-field rules (shared by files and programmatic scenes)
+// ---------------------------------------------------------------------------------------------
+namespace {
+
+// Where each material-level effect parameter lives in a material object, and its meaning.
+struct MaterialParameter {
+  Effect effect;
+  const char* key;
+  const char* what;
+  const char* example;
+  std::optional<double> SceneMaterial::*field;
+};
+
+const std::vector<MaterialParameter>& material_parameters() {
+  static const std::vector<MaterialParameter> params = {
+      {Effect::viscoelastic, "damping", "the dissipative constant A (in s)", "\"20 us\"",
+       &SceneMaterial::damping_s},
+      {Effect::coulomb_friction, "friction", "the Coulomb friction coefficient mu", "0.1",
+       &SceneMaterial::friction},
+      {Effect::rolling_friction, "rolling_friction", "the rolling-friction coefficient mu_r",
+       "0.01", &SceneMaterial::rolling_friction},
+      {Effect::cohesion_jkr, "surface_energy", "the surface energy gamma (in J/m^2)",
+       "\"0.05 J/m^2\"", &SceneMaterial::surface_energy_j_m2},
+  };
+  return params;
+}
+
+[[noreturn]] void fail_at(const std::string& pointer, const std::string& message) {
+  throw InputError(pointer + ": " + message);
+}
+
+void require_positive_at(const std::string& pointer, double value, const char* unit) {
+  if (!(std::isfinite(value) && value > 0.0)) {
+    fail_at(pointer, "= " + format_number(value) + (*unit ? " " : "") + unit +
+                         " is out of range: must be a finite number > 0");
+  }
+}
+
+void validate_material(const SceneMaterial& m, const std::string& pointer, const Scene& scene) {
+  require_positive_at(pointer + "/youngs_modulus", m.youngs_modulus_pa, "Pa");
+  if (!(std::isfinite(m.poisson_ratio) && m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5)) {
+    fail_at(pointer + "/poisson_ratio", "= " + format_number(m.poisson_ratio) +
+                                            " is out of range: must lie in (-1, 0.5)");
+  }
+  require_positive_at(pointer + "/density", m.density_kg_m3, "kg/m^3");
+  for (const MaterialParameter& p : material_parameters()) {
+    const std::optional<double>& value = m.*(p.field);
+    if (scene.has(p.effect)) {
+      if (!value) {
+        fail_at(pointer, "the effect " + std::string(to_string(p.effect)) + " needs " + p.what +
+                             ", which material \"" + m.name + "\" does not have (" + m.source +
+                             "); give it inline, e.g. {\"name\": \"" + m.name + "\", \"" + p.key +
+                             "\": " + p.example + "}");
+      }
+      require_positive_at(pointer + "/" + p.key, *value, "");
+    } else if (value && !(std::isfinite(*value) && *value >= 0.0)) {
+      fail_at(pointer + "/" + p.key,
+              "= " + format_number(*value) + " is out of range: must be a finite number >= 0");
+    }
+  }
+}
+
+}  // namespace
+
+bool Scene::has(Effect effect) const {
+  return std::find(effects.begin(), effects.end(), effect) != effects.end();
+}
+
+void Scene::validate() const {
+  if (schema_version != 1) {
+    fail_at("/schema_version", "= " + std::to_string(schema_version) + " is not supported: must be 1");
+  }
+  if (effects.empty()) fail_at("/effects", "is empty: list at least one of " + effect_names());
+  for (std::size_t i = 0; i < effects.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (effects[i] == effects[j]) {
+        fail_at("/effects/" + std::to_string(i),
+                "\"" + std::string(to_string(effects[i])) + "\" is listed twice");
+      }
+    }
+    const EffectRule& rule = rule_for(effects[i]);
+    if (rule.needs && !has(*rule.needs)) {
+      fail_at("/effects", "the effect " + std::string(to_string(effects[i])) + " needs " +
+                              to_string(*rule.needs) + ": add \"" + to_string(*rule.needs) +
+                              "\" to /effects");
+    }
+  }
+  if (has(Effect::gravity)) {
+    if (!gravity_m_s2) fail_at("/gravity", "is required by the effect gravity: {\"acceleration\": \"9.81 m/s^2\"}");
+    require_positive_at("/gravity/acceleration", *gravity_m_s2, "m/s^2");
+  } else if (gravity_m_s2) {
+    fail_at("/gravity", "is given but the effect gravity is not listed in /effects: list it or remove the block");
+  }
+
+  validate_material(particles, "/particles/material", *this);
+  if (wall) validate_material(*wall, "/wall/material", *this);
+
+  const bool stokes = has(Effect::stokes_drag), buoyancy = has(Effect::buoyancy);
+  if (stokes || buoyancy) {
+    if (!fluid) {
+      fail_at("/fluid", std::string("is required by the effect ") + (stokes ? "stokes_drag" : "buoyancy") +
+                            ": {\"viscosity\": \"1 mPa s\", \"density\": \"1 g/cm^3\"}");
+    }
+  } else if (fluid) {
+    fail_at("/fluid", "is given but neither stokes_drag nor buoyancy is listed in /effects");
+  }
+  if (fluid) {
+    if (stokes && !fluid->viscosity_pa_s) fail_at("/fluid/viscosity", "is required by the effect stokes_drag");
+    if (!stokes && fluid->viscosity_pa_s) {
+      fail_at("/fluid/viscosity", "is given but the effect stokes_drag is not listed in /effects");
+    }
+    if (buoyancy && !fluid->density_kg_m3) fail_at("/fluid/density", "is required by the effect buoyancy");
+    if (!buoyancy && fluid->density_kg_m3) {
+      fail_at("/fluid/density", "is given but the effect buoyancy is not listed in /effects");
+    }
+    if (fluid->viscosity_pa_s) require_positive_at("/fluid/viscosity", *fluid->viscosity_pa_s, "Pa s");
+    if (fluid->density_kg_m3) require_positive_at("/fluid/density", *fluid->density_kg_m3, "kg/m^3");
+  }
+
+  if (particle_radius_m) require_positive_at("/particles/radius", *particle_radius_m, "m");
+  for (const NamedLength& l : lengths) require_positive_at("/lengths/" + l.name, l.value_m, "m");
+  if (impact_speeds) {
+    if (!has(Effect::hertz)) {
+      fail_at("/impact_speeds", "is given but no contact effect (hertz) is listed in /effects");
+    }
+    require_positive_at("/impact_speeds/min", impact_speeds->min_m_s, "m/s");
+    require_positive_at("/impact_speeds/max", impact_speeds->max_m_s, "m/s");
+    if (impact_speeds->max_m_s < impact_speeds->min_m_s) {
+      fail_at("/impact_speeds/max", "= " + format_number(impact_speeds->max_m_s) +
+                                        " m/s is below /impact_speeds/min = " +
+                                        format_number(impact_speeds->min_m_s) + " m/s");
+    }
+  }
+  for (std::size_t i = 0; i < observation_times_s.size(); ++i) {
+    require_positive_at("/observation_times/" + std::to_string(i), observation_times_s[i], "s");
+  }
+
+  if (lab.alpha) {
+    require_positive_at("/lab/alpha", *lab.alpha, "");
+    if (lab.max_length_m || lab.min_particle_radius_m || lab.max_particle_radius_m) {
+      fail_at("/lab/alpha", "cannot be combined with the bounds max_length, min_particle_radius, "
+                            "max_particle_radius: give either a fixed alpha or bounds");
+    }
+  }
+  if (lab.max_length_m) require_positive_at("/lab/max_length", *lab.max_length_m, "m");
+  if (lab.min_particle_radius_m) {
+    require_positive_at("/lab/min_particle_radius", *lab.min_particle_radius_m, "m");
+  }
+  if (lab.max_particle_radius_m) {
+    require_positive_at("/lab/max_particle_radius", *lab.max_particle_radius_m, "m");
+  }
+  if (lab.min_particle_radius_m && lab.max_particle_radius_m &&
+      *lab.max_particle_radius_m < *lab.min_particle_radius_m) {
+    fail_at("/lab/max_particle_radius", "= " + format_number(*lab.max_particle_radius_m) +
+                                            " m is below /lab/min_particle_radius = " +
+                                            format_number(*lab.min_particle_radius_m) + " m");
+  }
+  if (!(std::isfinite(lab.centrifuge_min) && lab.centrifuge_min >= 1.0)) {
+    fail_at("/lab/centrifuge_factor", "minimum = " + format_number(lab.centrifuge_min) +
+                                          " is out of range: must be a finite number >= 1");
+  }
+  if (!(std::isfinite(lab.centrifuge_max) && lab.centrifuge_max >= lab.centrifuge_min)) {
+    fail_at("/lab/centrifuge_factor", "maximum = " + format_number(lab.centrifuge_max) +
+                                          " is out of range: must be finite and >= the minimum " +
+                                          format_number(lab.centrifuge_min));
+  }
+  if (!has(Effect::gravity) && (lab.centrifuge_min != 1.0 || lab.centrifuge_max != 1.0)) {
+    fail_at("/lab/centrifuge_factor", "is given but the effect gravity is not listed in /effects");
+  }
+  if (lab.time_factor) {
+    if (has(Effect::gravity)) {
+      fail_at("/lab/time_factor", "cannot be given with the effect gravity: gravity fixes it, "
+                                  "lambda = sqrt(alpha / n)");
+    }
+    require_positive_at("/lab/time_factor", *lab.time_factor, "");
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The JSON reader
+// ---------------------------------------------------------------------------------------------
+namespace {
+
+std::string escape_key(const std::string& key) {
+  std::string out;
+  for (char c : key) {
+    if (c == '~') out += "~0";
+    else if (c == '/') out += "~1";
+    else out += c;
+  }
+  return out;
+}
+
+std::string child(const std::string& pointer, const std::string& key) {
+  return pointer + "/" + escape_key(key);
+}
+
+std::string show(const json& v) {
+  std::string s = v.dump();
+  if (s.size() > 60) s = s.substr(0, 57) + "...";
+  return s;
+}
+
+std::string type_of(const json& v) {
+  if (v.is_null()) return "null";
+  if (v.is_boolean()) return "a boolean";
+  if (v.is_number()) return "a number";
+  if (v.is_string()) return "a string";
+  if (v.is_array()) return "an array";
+  return "an object";
+}
+
+// Rejects duplicate keys while parsing (nlohmann keeps the last silently) and names their pointer.
+class DuplicateKeyCheck {
+ public:
+  bool operator()(int, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start: frames_.push_back({false, 0, "", {}}); break;
+      case json::parse_event_t::array_start: frames_.push_back({true, 0, "", {}}); break;
+      case json::parse_event_t::key: {
+        Frame& f = frames_.back();
+        f.key = parsed.get<std::string>();
+        if (!f.keys.insert(f.key).second) {
+          throw InputError(pointer() + ": duplicate key \"" + f.key + "\" (every key may appear once)");
+        }
+        break;
+      }
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        frames_.pop_back();
+        advance();
+        break;
+      case json::parse_event_t::value: advance(); break;
+    }
+    return true;
+  }
+
+ private:
+  struct Frame {
+    bool array;
+    std::size_t index;
+    std::string key;
+    std::set<std::string> keys;
+  };
+  void advance() {
+    if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
+  }
+  std::string pointer() const {
+    std::string p;
+    for (const Frame& f : frames_) p += f.array ? "/" + std::to_string(f.index) : "/" + escape_key(f.key);
+    return p;
+  }
+  std::vector<Frame> frames_;
+};
+
+class Reader {
+ public:
+  explicit Reader(const MaterialResolver& resolver) : resolver_(resolver) {}
+
+  Scene read(const json& doc) {
+    Scene scene;
+    const json& root = object(doc, "", {"schema_version", "name", "description", "effects", "gravity",
+                                         "particles", "wall", "fluid", "lengths", "impact_speeds",
+                                         "observation_times", "lab"});
+    const json& version = required(root, "", "schema_version", "the scene format version, 1");
+    if (!version.is_number_integer() || version.get<long long>() != 1) {
+      fail("/schema_version", "= " + show(version) + " is not supported: must be the integer 1");
+    }
+    if (const json* v = find(root, "name")) scene.name = string(*v, "/name");
+    if (const json* v = find(root, "description")) scene.description = string(*v, "/description");
+    scene.effects = effects(required(root, "", "effects", "a list of effects (" + effect_names() + ")"));
+
+    if (const json* v = find(root, "gravity")) {
+      const json& g = object(*v, "/gravity", {"acceleration"});
+      scene.gravity_m_s2 = positive(required(g, "/gravity", "acceleration", "an acceleration, e.g. \"9.81 m/s^2\""),
+                                    "/gravity/acceleration", Dimension::acceleration);
+    }
+
+    const json& particles = object(required(root, "", "particles", "{\"material\": ..., \"radius\": ...}"),
+                                   "/particles", {"material", "radius", "diameter"});
+    scene.particles = material(required(particles, "/particles", "material", "a material name or object"),
+                               "/particles/material", scene);
+    const json* radius = find(particles, "radius");
+    const json* diameter = find(particles, "diameter");
+    if (radius && diameter) fail("/particles/diameter", "cannot be combined with /particles/radius: give one");
+    if (!radius && !diameter) fail("/particles", "missing \"radius\" (or \"diameter\"): a length, e.g. \"5 cm\"");
+    if (radius) {
+      scene.particle_radius_m = positive(*radius, "/particles/radius", Dimension::length);
+    } else {
+      scene.particle_radius_m = positive(*diameter, "/particles/diameter", Dimension::length) / 2.0;
+      scene.radius_given_as_diameter = true;
+    }
+
+    if (const json* v = find(root, "wall")) {
+      const json& w = object(*v, "/wall", {"material"});
+      scene.wall = material(required(w, "/wall", "material", "a material name or object"), "/wall/material", scene);
+    }
+    if (const json* v = find(root, "fluid")) {
+      const json& f = object(*v, "/fluid", {"viscosity", "density"});
+      Fluid fluid;
+      if (const json* x = find(f, "viscosity")) {
+        fluid.viscosity_pa_s = positive(*x, "/fluid/viscosity", Dimension::dynamic_viscosity);
+      }
+      if (const json* x = find(f, "density")) {
+        fluid.density_kg_m3 = positive(*x, "/fluid/density", Dimension::density);
+      }
+      scene.fluid = fluid;
+    }
+    if (const json* v = find(root, "lengths")) {
+      if (!v->is_object()) fail("/lengths", "expected an object {\"name\": length, ...}, got " + type_of(*v));
+      for (const auto& [key, value] : v->items()) {
+        if (key == "particle_radius" || key == "particle_diameter" || key.empty()) {
+          fail(child("/lengths", key), "this name is reserved or empty: the particle size comes from /particles");
+        }
+        scene.lengths.push_back({key, positive(value, child("/lengths", key), Dimension::length)});
+      }
+    }
+    if (const json* v = find(root, "impact_speeds")) {
+      const json& s = object(*v, "/impact_speeds", {"min", "max"});
+      SpeedRange range;
+      range.min_m_s = positive(required(s, "/impact_speeds", "min", "a speed, e.g. \"0.05 m/s\""),
+                               "/impact_speeds/min", Dimension::speed);
+      range.max_m_s = positive(required(s, "/impact_speeds", "max", "a speed, e.g. \"2 m/s\""),
+                               "/impact_speeds/max", Dimension::speed);
+      scene.impact_speeds = range;
+    } else if (scene.has(Effect::viscoelastic)) {
+      fail("/impact_speeds", "is required by the effect viscoelastic (the restitution is predicted "
+                             "at these speeds): {\"min\": \"0.05 m/s\", \"max\": \"2 m/s\"}");
+    }
+    if (const json* v = find(root, "observation_times")) {
+      if (!v->is_array()) fail("/observation_times", "expected an array of times, got " + type_of(*v));
+      for (std::size_t i = 0; i < v->size(); ++i) {
+        scene.observation_times_s.push_back(
+            positive((*v)[i], "/observation_times/" + std::to_string(i), Dimension::time));
+      }
+    }
+    if (const json* v = find(root, "lab")) scene.lab = lab(*v);
+
+    scene.validate();
+    return scene;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& pointer, const std::string& message) const {
+    fail_at(pointer.empty() ? "(document root)" : pointer, message);
+  }
+
+  const json& object(const json& v, const std::string& pointer, std::vector<std::string> allowed) const {
+    if (!v.is_object()) fail(pointer, "expected an object, got " + type_of(v) + " " + show(v));
+    for (const auto& item : v.items()) {
+      if (std::find(allowed.begin(), allowed.end(), item.key()) == allowed.end()) {
+        std::string list;
+        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        fail(child(pointer, item.key()), "unknown key; allowed here: " + list);
+      }
+    }
+    return v;
+  }
+
+  static const json* find(const json& object, const char* key) {
+    auto it = object.find(key);
+    return it == object.end() ? nullptr : &*it;
+  }
+
+  const json& required(const json& object, const std::string& pointer, const char* key,
+                       const std::string& what) const {
+    const json* v = find(object, key);
+    if (!v) fail(pointer.empty() ? "(document root)" : pointer, "missing \"" + std::string(key) + "\": " + what);
+    return *v;
+  }
+
+  std::string string(const json& v, const std::string& pointer) const {
+    if (!v.is_string()) fail(pointer, "expected a string, got " + type_of(v) + " " + show(v));
+    return v.get<std::string>();
+  }
+
+  double quantity(const json& v, const std::string& pointer, Dimension d) const {
+    if (v.is_number()) return v.get<double>();
+    if (v.is_string()) {
+      try {
+        return parse_quantity(v.get<std::string>(), d);
+      } catch (const InputError& e) {
+        fail(pointer, e.what());
+      }
+    }
+    fail(pointer, "expected a " + std::string(to_string(d)) +
+                      (d == Dimension::dimensionless ? " number"
+                                                     : std::string(": a number in ") + si_unit(d) +
+                                                           " or a string with a unit") +
+                      ", got " + type_of(v) + " " + show(v));
+  }
+
+  double positive(const json& v, const std::string& pointer, Dimension d) const {
+    const double x = quantity(v, pointer, d);
+    if (!(std::isfinite(x) && x > 0.0)) {
+      fail(pointer, "= " + show(v) + " is out of range: must be > 0");
+    }
+    return x;
+  }
+
+  double non_negative(const json& v, const std::string& pointer, Dimension d) const {
+    const double x = quantity(v, pointer, d);
+    if (!(std::isfinite(x) && x >= 0.0)) fail(pointer, "= " + show(v) + " is out of range: must be >= 0");
+    return x;
+  }
+
+  std::vector<Effect> effects(const json& v) const {
+    if (!v.is_array()) fail("/effects", "expected an array of effect names (" + effect_names() + "), got " + type_of(v));
+    std::vector<Effect> out;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const std::string pointer = "/effects/" + std::to_string(i);
+      const std::string name = string(v[i], pointer);
+      const std::optional<Effect> e = effect_from_string(name);
+      if (!e) fail(pointer, "\"" + name + "\" is not an effect; allowed: " + effect_names());
+      out.push_back(*e);
+    }
+    return out;
+  }
+
+  SceneMaterial material(const json& v, const std::string& pointer, const Scene& scene) const {
+    if (v.is_string()) {
+      const std::string name = v.get<std::string>();
+      std::optional<SceneMaterial> m = resolver_.find ? resolver_.find(name) : std::nullopt;
+      if (!m) {
+        fail(pointer, "\"" + name + "\" is not a known material (searched " + resolver_.description +
+                          "); give a known name or an inline object {\"name\", \"youngs_modulus\", "
+                          "\"poisson_ratio\", \"density\", ...}");
+      }
+      return *m;
+    }
+    const json& o = object(v, pointer, {"name", "youngs_modulus", "poisson_ratio", "density", "damping",
+                                        "friction", "rolling_friction", "surface_energy", "source"});
+    SceneMaterial m;
+    bool from_database = false;
+    if (const json* name = find(o, "name")) {
+      m.name = string(*name, child(pointer, "name"));
+      if (std::optional<SceneMaterial> row = resolver_.find ? resolver_.find(m.name) : std::nullopt) {
+        m = *row;
+        from_database = true;
+      }
+    } else {
+      m.name = "inline material at " + pointer;
+    }
+    std::vector<std::string> overridden;
+    auto read = [&](const char* key, Dimension d, auto&& store) {
+      if (const json* x = find(o, key)) {
+        store(non_negative(*x, child(pointer, key), d));
+        overridden.push_back(key);
+        return true;
+      }
+      return false;
+    };
+    const bool has_y = read("youngs_modulus", Dimension::pressure, [&](double x) { m.youngs_modulus_pa = x; });
+    if (const json* x = find(o, "poisson_ratio")) {
+      m.poisson_ratio = quantity(*x, child(pointer, "poisson_ratio"), Dimension::dimensionless);
+      overridden.push_back("poisson_ratio");
+    }
+    const bool has_nu = find(o, "poisson_ratio") != nullptr;
+    const bool has_rho = read("density", Dimension::density, [&](double x) { m.density_kg_m3 = x; });
+    read("damping", Dimension::time, [&](double x) { m.damping_s = x; });
+    read("friction", Dimension::dimensionless, [&](double x) { m.friction = x; });
+    read("rolling_friction", Dimension::dimensionless, [&](double x) { m.rolling_friction = x; });
+    read("surface_energy", Dimension::surface_energy, [&](double x) { m.surface_energy_j_m2 = x; });
+
+    for (const MaterialParameter& p : material_parameters()) {
+      if (find(o, p.key) && !scene.has(p.effect)) {
+        fail(child(pointer, p.key), "is given but the effect " + std::string(to_string(p.effect)) +
+                                        " that uses it is not listed in /effects: list it or remove the key");
+      }
+    }
+    if (!from_database) {
+      const std::string why = "required for a material not found in " + resolver_.description;
+      if (!has_y) fail(pointer, "missing \"youngs_modulus\" (" + why + ")");
+      if (!has_nu) fail(pointer, "missing \"poisson_ratio\" (" + why + ")");
+      if (!has_rho) fail(pointer, "missing \"density\" (" + why + ")");
+    }
+    std::string source;
+    if (const json* s = find(o, "source")) source = string(*s, child(pointer, "source"));
+    if (from_database) {
+      if (!overridden.empty()) {
+        std::string list;
+        for (const std::string& k : overridden) list += (list.empty() ? "" : ", ") + k;
+        m.source += "; overridden in the scene: " + list + (source.empty() ? "" : " (" + source + ")");
+      }
+    } else {
+      m.source = source.empty() ? "given in the scene" : source;
+    }
+    return m;
+  }
+
+  LabLimits lab(const json& v) const {
+    const json& o = object(v, "/lab", {"alpha", "max_length", "min_particle_radius", "max_particle_radius",
+                                       "centrifuge_factor", "time_factor"});
+    LabLimits lab;
+    if (const json* x = find(o, "alpha")) lab.alpha = positive(*x, "/lab/alpha", Dimension::dimensionless);
+    if (const json* x = find(o, "max_length")) lab.max_length_m = positive(*x, "/lab/max_length", Dimension::length);
+    if (const json* x = find(o, "min_particle_radius")) {
+      lab.min_particle_radius_m = positive(*x, "/lab/min_particle_radius", Dimension::length);
+    }
+    if (const json* x = find(o, "max_particle_radius")) {
+      lab.max_particle_radius_m = positive(*x, "/lab/max_particle_radius", Dimension::length);
+    }
+    if (const json* x = find(o, "time_factor")) {
+      lab.time_factor = positive(*x, "/lab/time_factor", Dimension::dimensionless);
+    }
+    if (const json* x = find(o, "centrifuge_factor")) {
+      if (x->is_object()) {
+        const json& n = object(*x, "/lab/centrifuge_factor", {"min", "max"});
+        lab.centrifuge_min = positive(required(n, "/lab/centrifuge_factor", "min", "a number >= 1"),
+                                      "/lab/centrifuge_factor/min", Dimension::dimensionless);
+        lab.centrifuge_max = positive(required(n, "/lab/centrifuge_factor", "max", "a number >= min"),
+                                      "/lab/centrifuge_factor/max", Dimension::dimensionless);
+        if (lab.centrifuge_min < 1.0) {
+          fail("/lab/centrifuge_factor/min", "= " + show(n["min"]) + " is out of range: must be >= 1");
+        }
+        if (lab.centrifuge_max < lab.centrifuge_min) {
+          fail("/lab/centrifuge_factor/max", "= " + show(n["max"]) + " is below min");
+        }
+      } else {
+        const double n = positive(*x, "/lab/centrifuge_factor", Dimension::dimensionless);
+        if (n < 1.0) fail("/lab/centrifuge_factor", "= " + show(*x) + " is out of range: must be >= 1");
+        lab.centrifuge_min = lab.centrifuge_max = n;
+      }
+    }
+    return lab;
+  }
+
+  const MaterialResolver& resolver_;
+};
+
+std::string line_and_column(const std::string& text, std::size_t byte) {
+  std::size_t line = 1, column = 1;
+  for (std::size_t i = 0; i + 1 < byte && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  return "line " + std::to_string(line) + ", column " + std::to_string(column);
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const MaterialResolver& resolver, const std::string& origin) {
+  const std::string prefix = origin.empty() ? "" : origin + ": ";
+  try {
+    json doc;
+    try {
+      doc = json::parse(text, DuplicateKeyCheck{});
+    } catch (const json::parse_error& e) {
+      throw InputError("(document root): malformed JSON at " + line_and_column(text, e.byte) + ": " +
+                       e.what());
+    }
+    return Reader(resolver).read(doc);
+  } catch (const InputError& e) {
+    throw InputError(prefix + e.what());
+  } catch (const json::exception& e) {
+    // Type errors the reader did not anticipate still name the document; never a crash.
+    throw InputError(prefix + "invalid scene: " + e.what());
+  }
+}
+
+Scene load_scene(const std::string& path, const MaterialResolver& resolver) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot read the scene file: " + std::strerror(errno));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scene(text.str(), resolver, path);
+}
+
+}  // namespace grainscale

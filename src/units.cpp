@@ -1,0 +1,168 @@
+#include "grainscale/units.hpp"
+
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <mutex>
+
+#include "grainscale/error.hpp"
+#include "udunits_handles.hpp"
+
+#ifndef GRAINSCALE_UDUNITS2_XML
+#define GRAINSCALE_UDUNITS2_XML "/usr/share/xml/udunits/udunits2.xml"
+#endif
+
+namespace grainscale {
+namespace {
+
+constexpr std::array<Dimension, 9> kDimensions = {
+    Dimension::dimensionless, Dimension::length,         Dimension::time,
+    Dimension::speed,         Dimension::acceleration,   Dimension::pressure,
+    Dimension::density,       Dimension::surface_energy, Dimension::dynamic_viscosity};
+
+const char* example_of(Dimension d) {
+  switch (d) {
+    case Dimension::dimensionless: return "0.3";
+    case Dimension::length: return "5 cm";
+    case Dimension::time: return "100 s";
+    case Dimension::speed: return "2 m/s";
+    case Dimension::acceleration: return "9.81 m/s^2";
+    case Dimension::pressure: return "206 GPa";
+    case Dimension::density: return "2 g/cm^3";
+    case Dimension::surface_energy: return "0.05 J/m^2";
+    case Dimension::dynamic_viscosity: return "1 mPa s";
+  }
+  return "";
+}
+
+std::string trim(const std::string& s) {
+  const auto first = s.find_first_not_of(" \t\n\r");
+  if (first == std::string::npos) return "";
+  const auto last = s.find_last_not_of(" \t\n\r");
+  return s.substr(first, last - first + 1);
+}
+
+std::string expectation(Dimension d) {
+  const std::string what = std::string("expected a ") + to_string(d);
+  if (d == Dimension::dimensionless) return what + " number (e.g. \"" + example_of(d) + "\")";
+  return what + " (a number and a unit convertible to " + si_unit(d) + ", e.g. \"" + example_of(d) +
+         "\")";
+}
+
+// The unit system, read once; UDUNITS-2 is not thread-safe, so every use holds `mutex`.
+class UnitSystem {
+ public:
+  static UnitSystem& instance() {
+    static UnitSystem system;
+    return system;
+  }
+
+  double to_si(const std::string& text, double number, const std::string& unit_text, Dimension d) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    load();
+    detail::UtUnit unit(ut_parse(system_.get(), unit_text.c_str(), UT_UTF8));
+    if (!unit) {
+      throw InputError("\"" + text + "\": unknown unit \"" + unit_text + "\"; " + expectation(d));
+    }
+    ut_unit* target = si_[static_cast<std::size_t>(d)].get();
+    if (!ut_are_convertible(unit.get(), target)) {
+      throw InputError("\"" + text + "\" has the wrong dimension: \"" + unit_text + "\" is not a " +
+                       to_string(d) + "; " + expectation(d));
+    }
+    detail::CvConverter converter(ut_get_converter(unit.get(), target));
+    if (!converter) {
+      throw InputError("\"" + text + "\": cannot convert \"" + unit_text + "\" to " + si_unit(d));
+    }
+    return cv_convert_double(converter.get(), number);
+  }
+
+ private:
+  UnitSystem() = default;
+
+  void load() {
+    if (system_) return;
+    ut_set_error_message_handler(ut_ignore);
+    const char* env = std::getenv("UDUNITS2_XML_PATH");
+    const std::string path = (env && *env) ? env : GRAINSCALE_UDUNITS2_XML;
+    detail::UtSystem system(ut_read_xml(path.c_str()));
+    if (!system) {
+      throw Error("cannot read the UDUNITS-2 unit database " + path +
+                  " (ut_read_xml status " + std::to_string(static_cast<int>(ut_get_status())) +
+                  "); install libudunits2-data or set UDUNITS2_XML_PATH");
+    }
+    for (Dimension d : kDimensions) {
+      detail::UtUnit si(d == Dimension::dimensionless ? nullptr
+                                                      : ut_parse(system.get(), si_unit(d), UT_ASCII));
+      if (d == Dimension::dimensionless) si.reset(ut_get_dimensionless_unit_one(system.get()));
+      if (!si) throw Error(std::string("UDUNITS-2 cannot parse the SI unit ") + si_unit(d));
+      si_[static_cast<std::size_t>(d)] = std::move(si);
+    }
+    system_ = std::move(system);
+  }
+
+  std::mutex mutex_;
+  detail::UtSystem system_;
+  std::array<detail::UtUnit, kDimensions.size()> si_;
+};
+
+}  // namespace
+
+const char* to_string(Dimension d) {
+  switch (d) {
+    case Dimension::dimensionless: return "dimensionless";
+    case Dimension::length: return "length";
+    case Dimension::time: return "time";
+    case Dimension::speed: return "speed";
+    case Dimension::acceleration: return "acceleration";
+    case Dimension::pressure: return "pressure";
+    case Dimension::density: return "density";
+    case Dimension::surface_energy: return "surface energy";
+    case Dimension::dynamic_viscosity: return "dynamic viscosity";
+  }
+  return "?";
+}
+
+const char* si_unit(Dimension d) {
+  switch (d) {
+    case Dimension::dimensionless: return "1";
+    case Dimension::length: return "m";
+    case Dimension::time: return "s";
+    case Dimension::speed: return "m/s";
+    case Dimension::acceleration: return "m/s^2";
+    case Dimension::pressure: return "Pa";
+    case Dimension::density: return "kg/m^3";
+    case Dimension::surface_energy: return "J/m^2";
+    case Dimension::dynamic_viscosity: return "Pa s";
+  }
+  return "?";
+}
+
+double parse_quantity(const std::string& text, Dimension expected) {
+  const std::string trimmed = trim(text);
+  const char* begin = trimmed.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const double number = std::strtod(begin, &end);
+  if (end == begin) {
+    throw InputError("\"" + text + "\" does not start with a number; " + expectation(expected));
+  }
+  if (!std::isfinite(number) || errno == ERANGE) {
+    throw InputError("\"" + text + "\": the number is not finite or out of range; " +
+                     expectation(expected));
+  }
+  const std::string unit_text = trim(std::string(end));
+  if (unit_text.empty()) {
+    if (expected == Dimension::dimensionless) return number;
+    throw InputError("\"" + text + "\" has no unit; " + expectation(expected) +
+                     ", or a plain JSON number in " + si_unit(expected));
+  }
+  const double value = UnitSystem::instance().to_si(text, number, unit_text, expected);
+  if (!std::isfinite(value)) {
+    throw InputError("\"" + text + "\" is out of range after conversion to " +
+                     std::string(si_unit(expected)));
+  }
+  return value;
+}
+
+}  // namespace grainscale
