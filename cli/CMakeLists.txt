@@ -2,6 +2,7 @@ add_executable(grainscale_cli
   main.cpp
   cli_support.cpp
   collide_command.cpp
+  scale_command.cpp
 )
 set_target_properties(grainscale_cli PROPERTIES OUTPUT_NAME grainscale)
 target_link_libraries(grainscale_cli PRIVATE grainscale::grainscale grainscale_warnings

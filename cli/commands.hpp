@@ -8,5 +8,6 @@ class App;
 namespace grainscale::cli {
 
 void add_collide_command(CLI::App& app);
+void add_scale_command(CLI::App& app);
 
 }  // namespace grainscale::cli

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "grainscale 0.1.0");
   grainscale::cli::add_collide_command(app);
+  grainscale::cli::add_scale_command(app);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,332 @@
+// grainscale scale: the similarity conditions of a scene (or of one material given by flags),
+// the scale variables, every scaled length and time, and what naive scaling would do.
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cli_support.hpp"
+#include "commands.hpp"
+#include "grainscale/collision.hpp"
+#include "grainscale/error.hpp"
+#include "grainscale/scene.hpp"
+#include "grainscale/similarity.hpp"
+
+namespace grainscale::cli {
+namespace {
+
+using ojson = nlohmann::ordered_json;
+
+// The one place where `scale` decides how material names are looked up. Until the materials
+// database is merged, the built-in table (steel, plexiglass) answers.
+MaterialResolver material_resolver() { return builtin_material_resolver(); }
+
+struct ScaleArgs {
+  std::string scene_path;
+  std::optional<double> alpha, centrifuge, time_factor;
+  std::optional<std::string> material;
+  std::optional<double> youngs, poisson, density, damping, friction, radius;
+  double gravity = 9.81;
+  std::vector<double> lengths, times, speeds;
+  std::string criterion = "overlap";
+  bool json = false;
+};
+
+bool any_material_flag(const ScaleArgs& a) {
+  return a.material || a.youngs || a.poisson || a.density || a.damping || a.friction || a.radius ||
+         !a.lengths.empty() || !a.times.empty() || !a.speeds.empty();
+}
+
+// The scene-less form: gravity + hertz, plus viscoelastic / coulomb_friction when the material
+// knows A / mu. Flags are checked here so that messages name them.
+Scene scene_from_flags(const ScaleArgs& a) {
+  if (!a.alpha) throw InputError("--alpha is required without a scene file");
+  Scene s;
+  s.name = "command line";
+  if (a.material) {
+    const MaterialResolver resolver = material_resolver();
+    std::optional<SceneMaterial> m = resolver.find(*a.material);
+    if (!m) {
+      throw InputError("--material = \"" + *a.material + "\" is not a known material (searched " +
+                       resolver.description + ")");
+    }
+    s.particles = *m;
+  } else {
+    if (!a.youngs || !a.poisson || !a.density) {
+      throw InputError("give a scene file, --material NAME, or all of --youngs, --poisson, --density");
+    }
+    s.particles.name = "command-line material";
+    s.particles.source = "given on the command line";
+  }
+  if (a.youngs) {
+    require_positive("--youngs", *a.youngs, "Pa");
+    s.particles.youngs_modulus_pa = *a.youngs;
+  }
+  if (a.poisson) {
+    require_poisson("--poisson", *a.poisson);
+    s.particles.poisson_ratio = *a.poisson;
+  }
+  if (a.density) {
+    require_positive("--density", *a.density, "kg/m^3");
+    s.particles.density_kg_m3 = *a.density;
+  }
+  if (a.damping) {
+    require_positive("--damping", *a.damping, "s");
+    s.particles.damping_s = *a.damping;
+  }
+  if (a.friction) {
+    require_positive("--friction", *a.friction, "");
+    s.particles.friction = *a.friction;
+  }
+  require_positive("--gravity", a.gravity, "m/s^2");
+  s.gravity_m_s2 = a.gravity;
+  s.effects = {Effect::gravity, Effect::hertz};
+  if (s.particles.damping_s) s.effects.push_back(Effect::viscoelastic);
+  if (s.particles.friction) s.effects.push_back(Effect::coulomb_friction);
+  if (a.radius) {
+    require_positive("--radius", *a.radius, "m");
+    s.particle_radius_m = *a.radius;
+  }
+  for (std::size_t i = 0; i < a.lengths.size(); ++i) {
+    require_positive("--length", a.lengths[i], "m");
+    s.lengths.push_back({"length_" + std::to_string(i + 1), a.lengths[i]});
+  }
+  for (double t : a.times) {
+    require_positive("--time", t, "s");
+    s.observation_times_s.push_back(t);
+  }
+  if (!a.speeds.empty()) {
+    if (a.speeds.size() > 2) throw InputError("--speed takes one or two values (min, max) in m/s");
+    for (double g : a.speeds) require_positive("--speed", g, "m/s");
+    s.impact_speeds = SpeedRange{std::min(a.speeds.front(), a.speeds.back()),
+                                 std::max(a.speeds.front(), a.speeds.back())};
+  }
+  s.lab.alpha = a.alpha;
+  return s;
+}
+
+ojson number_or_null(std::optional<double> v) {
+  if (!v || !std::isfinite(*v)) return nullptr;
+  return *v;
+}
+
+ojson variable_json(const ScaleVariable& v) {
+  ojson j;
+  j["value"] = v.value;
+  j["status"] = to_string(v.status);
+  j["reason"] = v.reason;
+  j["min"] = number_or_null(v.min);
+  j["max"] = number_or_null(v.max);
+  return j;
+}
+
+ojson material_json(const SceneMaterial& m, const std::vector<Condition>& conditions, const std::string& subject) {
+  ojson j;
+  j["name"] = m.name;
+  j["source"] = m.source;
+  for (const Condition& c : conditions) {
+    if (c.subject != subject) continue;
+    j[to_string(c.property)] = {{"original", c.original_value}, {"required", c.required_value}};
+    if (c.property == Property::elastic_constant) {
+      // Y/(1-nu^2) = K rho: the required value at the original density (Table I lists it so).
+      j["plane_strain_modulus_pa"] = {{"original", c.original_value * m.density_kg_m3},
+                                      {"required_at_original_density", c.required_value * m.density_kg_m3}};
+    }
+  }
+  return j;
+}
+
+ojson collision_json(const CollisionResult& r, std::optional<double> duration_s) {
+  ojson j;
+  j["beta"] = r.beta;
+  j["restitution"] = r.ended ? ojson(r.restitution) : ojson(nullptr);
+  if (duration_s) j["duration_s"] = r.ended ? ojson(*duration_s) : ojson(nullptr);
+  j["termination"] = to_string(r.termination);
+  return j;
+}
+
+ojson report_json(const Scene& scene, const SimilarityReport& r) {
+  ojson doc;
+  doc["scene"] = scene.name;
+  doc["effects"] = ojson::array();
+  for (Effect e : r.effects) doc["effects"].push_back(to_string(e));
+  doc["alpha"] = r.scale.values.alpha;
+  doc["time_factor"] = r.scale.values.time_factor;
+  doc["centrifuge_factor"] = r.scale.values.centrifuge_factor;
+  doc["scale_variables"] = {{"alpha", variable_json(r.scale.alpha)},
+                            {"time_factor", variable_json(r.scale.time_factor)},
+                            {"centrifuge_factor", variable_json(r.scale.centrifuge_factor)}};
+  doc["free_scale_variables"] = r.scale.free_variables();
+  doc["materials"] = ojson::object();
+  doc["materials"]["particles"] = material_json(scene.particles, r.conditions, "particles");
+  if (scene.wall) doc["materials"]["wall"] = material_json(*scene.wall, r.conditions, "wall");
+  doc["conditions"] = ojson::array();
+  for (const Condition& c : r.conditions) {
+    ojson j;
+    j["effect"] = to_string(c.effect);
+    j["property"] = to_string(c.property);
+    j["subject"] = c.subject;
+    j["material"] = c.material;
+    j["original"] = c.original_value;
+    j["required"] = c.required_value;
+    if (c.provided_value) j["provided"] = *c.provided_value;
+    j["alpha_exponent"] = c.alpha_exponent;
+    j["lambda_exponent"] = c.lambda_exponent;
+    j["condition"] = c.formula;
+    j["group"] = c.group;
+    doc["conditions"].push_back(j);
+  }
+  doc["dimensionless_groups"] = r.dimensionless_groups;
+  doc["lengths"] = ojson::object();
+  for (const ScaledLength& l : r.lengths) doc["lengths"][l.name] = {{"original_m", l.original_m}, {"scaled_m", l.scaled_m}};
+  doc["observation_times"] = ojson::array();
+  for (const ScaledTime& t : r.observation_times) {
+    doc["observation_times"].push_back({{"original_s", t.original_s}, {"scaled_s", t.scaled_s}});
+  }
+  ojson naive;
+  naive["beta_factor"] = number_or_null(r.naive.beta_factor);
+  naive["beta_factor_formula"] = number_or_null(r.naive.beta_factor_formula);
+  naive["beta_factor_rule"] = "alpha^(-1) (alpha/lambda)^(1/5); alpha^(-9/10) with gravity and n = 1";
+  naive["collisions"] = ojson::array();
+  for (const CollisionComparison& c : r.naive.collisions) {
+    ojson j;
+    j["pair"] = c.pair;
+    j["impact_speed_m_s"] = c.impact_speed_m_s;
+    j["scaled_impact_speed_m_s"] = c.scaled_impact_speed_m_s;
+    j["original"] = collision_json(c.original, c.original_duration_s);
+    j["scaled"] = collision_json(c.scaled, c.scaled_duration_s);
+    j["naive"] = collision_json(c.naive, std::nullopt);
+    naive["collisions"].push_back(j);
+  }
+  naive["note"] = r.naive.note;
+  doc["naive_scaling"] = naive;
+  doc["collision_solves"] = r.collision_solves;
+  doc["warnings"] = r.warnings;
+  return doc;
+}
+
+void print_table(const Scene& scene, const SimilarityReport& r) {
+  auto n = [](double v) { return short_number(v, 6); };
+  std::cout << "scene: " << scene.name << "\neffects:";
+  for (Effect e : r.effects) std::cout << ' ' << to_string(e);
+  std::cout << "\n\nscale variables\n";
+  for (const ScaleVariable* v : {&r.scale.alpha, &r.scale.time_factor, &r.scale.centrifuge_factor}) {
+    std::cout << "  " << std::left << std::setw(18) << v->name << std::setw(14) << n(v->value)
+              << std::setw(16) << to_string(v->status) << v->reason << '\n';
+  }
+  std::cout << "\nconditions                                      original      required (scaled)\n";
+  for (const Condition& c : r.conditions) {
+    const std::string label = c.subject + " " + to_string(c.property);
+    std::cout << "  " << std::left << std::setw(46) << label << std::setw(14) << n(c.original_value)
+              << n(c.required_value) << "   [" << c.formula << "]\n";
+  }
+  if (!r.lengths.empty()) {
+    std::cout << "\nlengths                     original [m]  scaled [m]\n";
+    for (const ScaledLength& l : r.lengths) {
+      std::cout << "  " << std::left << std::setw(26) << l.name << std::setw(14) << n(l.original_m) << n(l.scaled_m) << '\n';
+    }
+  }
+  if (!r.observation_times.empty()) {
+    std::cout << "\nobservation times           original [s]  scaled [s]\n";
+    for (const ScaledTime& t : r.observation_times) {
+      std::cout << "  " << std::setw(26) << "" << std::setw(14) << n(t.original_s) << n(t.scaled_s) << '\n';
+    }
+  }
+  std::cout << "\nnaive scaling (same materials)\n";
+  if (r.naive.beta_factor) std::cout << "  beta factor " << n(*r.naive.beta_factor) << " (alpha^(-1) (alpha/lambda)^(1/5))\n";
+  if (!r.naive.collisions.empty()) {
+    std::cout << "  pair                speed [m/s]  beta        restitution  scaled eps   naive beta  naive eps\n";
+    for (const CollisionComparison& c : r.naive.collisions) {
+      std::cout << "  " << std::left << std::setw(20) << c.pair << std::setw(13) << n(c.impact_speed_m_s)
+                << std::setw(12) << n(c.original.beta) << std::setw(13) << n(c.original.restitution)
+                << std::setw(13) << n(c.scaled.restitution) << std::setw(12) << n(c.naive.beta)
+                << n(c.naive.restitution) << '\n';
+    }
+  }
+  if (!r.naive.note.empty()) std::cout << "  " << r.naive.note << '\n';
+  for (const std::string& w : r.warnings) std::cout << "warning: " << w << '\n';
+}
+
+void run_scale(const ScaleArgs& a) {
+  Scene scene;
+  if (!a.scene_path.empty()) {
+    if (any_material_flag(a)) {
+      throw InputError("material and geometry flags (--material, --youngs, --radius, --time, ...) "
+                       "cannot be combined with a scene file: edit the scene instead");
+    }
+    scene = load_scene(a.scene_path, material_resolver());
+  } else {
+    scene = scene_from_flags(a);
+  }
+  ScaleOverrides overrides;
+  if (a.alpha) {
+    require_positive("--alpha", *a.alpha, "");
+    overrides.alpha = a.alpha;
+  }
+  if (a.centrifuge) {
+    if (!(std::isfinite(*a.centrifuge) && *a.centrifuge >= 1.0)) {
+      throw InputError("--centrifuge = " + short_number(*a.centrifuge, 17) + " is out of range: must be >= 1");
+    }
+    if (!scene.has(Effect::gravity)) throw InputError("--centrifuge needs the gravity effect in the scene");
+    overrides.centrifuge_factor = a.centrifuge;
+  }
+  if (a.time_factor) {
+    require_positive("--time-factor", *a.time_factor, "");
+    if (scene.has(Effect::gravity)) {
+      throw InputError("--time-factor cannot be given with gravity: gravity fixes lambda = sqrt(alpha / n)");
+    }
+    overrides.time_factor = a.time_factor;
+  }
+  SimilarityOptions options;
+  options.criterion = a.criterion == "force" ? EndCriterion::force : EndCriterion::overlap;
+  CollisionSolver solver;
+  const SimilarityReport report = analyse_similarity(scene, overrides, solver, options);
+  if (a.json) {
+    std::cout << report_json(scene, report).dump(2) << '\n';
+  } else {
+    print_table(scene, report);
+  }
+}
+
+}  // namespace
+
+void add_scale_command(CLI::App& app) {
+  auto args = std::make_shared<ScaleArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "scale",
+      "Similarity scaling: which scaled material properties, times and lengths keep the dynamics\n"
+      "of a scene when every length is multiplied by alpha (Poeschel et al., PRE 64, 011308 (2001)).\n"
+      "Only the scene's effects impose conditions; gravity fixes the time factor lambda = sqrt(alpha/n).\n"
+      "Also predicts what naive scaling (same materials) does to beta and the restitution.\n"
+      "Examples: grainscale scale examples/steel_spheres.json --json\n"
+      "          grainscale scale --alpha 0.1 --material steel --time 100\n"
+      "Scene format: docs/scene.md");
+  cmd->add_option("scene", args->scene_path, "scene file (JSON, docs/scene.md)");
+  cmd->add_option("--alpha", args->alpha, "length factor alpha > 0 (overrides the scene's lab block)");
+  cmd->add_option("--centrifuge", args->centrifuge, "centrifuge factor n >= 1 (needs gravity)");
+  cmd->add_option("--time-factor", args->time_factor, "time factor lambda > 0 (only without gravity)");
+  cmd->add_option("--material", args->material, "without a scene: a material name (steel, plexiglass)");
+  cmd->add_option("--youngs", args->youngs, "without a scene: Young's modulus Y [Pa]");
+  cmd->add_option("--poisson", args->poisson, "without a scene: Poisson ratio nu, in (-1, 0.5)");
+  cmd->add_option("--density", args->density, "without a scene: density rho [kg/m^3]");
+  cmd->add_option("--damping", args->damping, "without a scene: dissipative constant A [s] (adds viscoelastic)");
+  cmd->add_option("--friction", args->friction, "without a scene: friction coefficient mu (adds coulomb_friction)");
+  cmd->add_option("--radius", args->radius, "without a scene: particle radius [m]");
+  cmd->add_option("--length", args->lengths, "without a scene: a system length to scale [m] (repeatable)");
+  cmd->add_option("--time", args->times, "without a scene: an observation time to scale [s] (repeatable)");
+  cmd->add_option("--speed", args->speeds, "without a scene: impact speed(s) [m/s], min and max, for the restitution");
+  cmd->add_option("--gravity", args->gravity, "without a scene: gravitational acceleration G [m/s^2]")
+      ->capture_default_str();
+  cmd->add_option("--criterion", args->criterion, "end of a collision: overlap or force")
+      ->check(CLI::IsMember({"overlap", "force"}))
+      ->capture_default_str();
+  cmd->add_flag("--json", args->json, "print one JSON document on stdout instead of a table");
+  cmd->callback([args] { run_scale(*args); });
+}
+
+}  // namespace grainscale::cli
