@@ -284,8 +284,7 @@ void run_scale(const ScaleArgs& a) {
   }
   SimilarityOptions options;
   options.criterion = a.criterion == "force" ? EndCriterion::force : EndCriterion::overlap;
-  CollisionSolver solver;
-  const SimilarityReport report = analyse_similarity(scene, overrides, solver, options);
+  const SimilarityReport report = analyse_similarity(scene, overrides, options);
   if (a.json) {
     std::cout << report_json(scene, report).dump(2) << '\n';
   } else {

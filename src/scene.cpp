@@ -85,8 +85,9 @@ const std::vector<MaterialParameter>& material_parameters() {
   return params;
 }
 
+// "/a/b: message", or "/a/b = value ..." when the message starts with the value.
 [[noreturn]] void fail_at(const std::string& pointer, const std::string& message) {
-  throw InputError(pointer + ": " + message);
+  throw InputError(pointer + (message.rfind("= ", 0) == 0 ? " " : ": ") + message);
 }
 
 void require_positive_at(const std::string& pointer, double value, const char* unit) {

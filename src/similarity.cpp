@@ -313,13 +313,14 @@ SceneMaterial ideal_scaled_material(const SceneMaterial& original, const std::ve
 }
 
 void SimilarityOptions::validate() const {
+  collision.validate();
   if (speed_samples < 1) {
     throw InputError("speed_samples = " + std::to_string(speed_samples) + " is out of range: must be >= 1");
   }
 }
 
 SimilarityReport analyse_similarity(const Scene& scene, const ScaleOverrides& overrides,
-                                    CollisionSolver& solver, const SimilarityOptions& options) {
+                                    const SimilarityOptions& options) {
   options.validate();
   scene.validate();
   SimilarityReport r;
@@ -369,6 +370,7 @@ SimilarityReport analyse_similarity(const Scene& scene, const ScaleOverrides& ov
     return r;
   }
 
+  CollisionSolver solver(options.collision);
   const double radius = *scene.particle_radius_m;
   const SceneMaterial ideal = ideal_scaled_material(scene.particles, r.conditions, "particles");
   std::optional<SceneMaterial> ideal_wall;

@@ -13,9 +13,33 @@ function(grainscale_add_test name)
   target_include_directories(test_${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(test_${name} PRIVATE
     GRAINSCALE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    GRAINSCALE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
     GRAINSCALE_CLI="$<TARGET_FILE:grainscale_cli>")
   catch_discover_tests(test_${name} TEST_PREFIX "${name}: ")
 endfunction()
 
 grainscale_add_test(contact)
 grainscale_add_test(collision)
+grainscale_add_test(units)
+grainscale_add_test(effects)
+grainscale_add_test(scene)
+grainscale_add_test(similarity)
+
+# Bad scenes: each tests/bad_scenes/NAME.json must exit 2 with NAME.expect's fragment (which
+# names the JSON pointer) in the message.
+file(GLOB bad_scenes CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bad_scenes/*.json)
+foreach(scene IN LISTS bad_scenes)
+  get_filename_component(name ${scene} NAME_WE)
+  add_test(NAME "bad_scene: ${name}"
+           COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:grainscale_cli> "-DARGS=scale ${scene}"
+                   -DEXPECT_RC=2 -DEXPECT_FILE=${CMAKE_CURRENT_SOURCE_DIR}/bad_scenes/${name}.expect
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.cmake)
+endforeach()
+
+# Every shipped example runs (table and JSON output).
+file(GLOB examples CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/*.json)
+foreach(scene IN LISTS examples)
+  get_filename_component(name ${scene} NAME_WE)
+  add_test(NAME "example: ${name}" COMMAND grainscale_cli scale ${scene})
+  add_test(NAME "example: ${name} --json" COMMAND grainscale_cli scale ${scene} --json)
+endforeach()

@@ -135,6 +135,14 @@ struct NaiveScaling {
 
 struct SimilarityOptions {
   EndCriterion criterion = EndCriterion::overlap;
+  /// Options of the collision solves. rel_tol is tighter than the solver's default: with 1e-11
+  /// the solver's answer jumps by ~1e-11 between betas one ulp apart (a different step sequence),
+  /// which would hide the invariance of the correctly scaled collision; 5e-14 keeps it < 1e-13.
+  CollisionOptions collision = [] {
+    CollisionOptions o;
+    o.rel_tol = 5e-14;
+    return o;
+  }();
   /// Impact speeds sampled in [min, max] (geometrically spaced), >= 1; one when min == max.
   int speed_samples = 3;
   void validate() const;
@@ -152,8 +160,9 @@ struct SimilarityReport {
   std::vector<std::string> warnings;  ///< scale-choice and model-validity warnings
 };
 
-/// Everything `grainscale scale` reports. Solves collisions only when viscoelastic is listed.
-SimilarityReport analyse_similarity(const Scene& scene, const ScaleOverrides& overrides,
-                                    CollisionSolver& solver, const SimilarityOptions& options = {});
+/// Everything `grainscale scale` reports. Solves collisions (with options.collision) only when
+/// viscoelastic is listed.
+SimilarityReport analyse_similarity(const Scene& scene, const ScaleOverrides& overrides = {},
+                                    const SimilarityOptions& options = {});
 
 }  // namespace grainscale

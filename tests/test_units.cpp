@@ -1,0 +1,44 @@
+#include "grainscale/units.hpp"
+
+#include <catch2/catch.hpp>
+
+#include "grainscale/error.hpp"
+
+using grainscale::Dimension;
+using grainscale::InputError;
+using grainscale::parse_quantity;
+
+// Conversion factors are exact SI definitions (1 GPa = 1e9 Pa, 1 g/cm^3 = 1000 kg/m^3, ...);
+// 1e-14 relative allows for UDUNITS-2's floating-point scale factors.
+TEST_CASE("quantities convert to SI") {
+  CHECK(parse_quantity("206 GPa", Dimension::pressure) == Approx(2.06e11).epsilon(1e-14));
+  CHECK(parse_quantity("2 g/cm^3", Dimension::density) == Approx(2000.0).epsilon(1e-14));
+  CHECK(parse_quantity("6.25 mm", Dimension::length) == Approx(6.25e-3).epsilon(1e-14));
+  CHECK(parse_quantity("100 s", Dimension::time) == Approx(100.0).epsilon(1e-14));
+  CHECK(parse_quantity("1 h", Dimension::time) == Approx(3600.0).epsilon(1e-14));
+  CHECK(parse_quantity("20 us", Dimension::time) == Approx(2e-5).epsilon(1e-14));
+  CHECK(parse_quantity("9.81 m/s^2", Dimension::acceleration) == Approx(9.81).epsilon(1e-14));
+  CHECK(parse_quantity("5 cm/s", Dimension::speed) == Approx(0.05).epsilon(1e-14));
+  CHECK(parse_quantity("1 mPa s", Dimension::dynamic_viscosity) == Approx(1e-3).epsilon(1e-14));
+  CHECK(parse_quantity("0.05 N/m", Dimension::surface_energy) == Approx(0.05).epsilon(1e-14));
+  CHECK(parse_quantity("  0.3 ", Dimension::dimensionless) == 0.3);
+}
+
+TEST_CASE("the dimension is checked and messages say what was expected") {
+  try {
+    parse_quantity("5 kg", Dimension::length);
+    FAIL("no exception");
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    CHECK(what.find("wrong dimension") != std::string::npos);
+    CHECK(what.find("length") != std::string::npos);
+    CHECK(what.find("m") != std::string::npos);
+  }
+  CHECK_THROWS_AS(parse_quantity("5", Dimension::length), InputError);        // unit missing
+  CHECK_THROWS_AS(parse_quantity("cm", Dimension::length), InputError);       // number missing
+  CHECK_THROWS_AS(parse_quantity("5 furlongz", Dimension::length), InputError);  // unknown unit
+  CHECK_THROWS_AS(parse_quantity("inf m", Dimension::length), InputError);
+  CHECK_THROWS_AS(parse_quantity("nan s", Dimension::time), InputError);
+  CHECK_THROWS_AS(parse_quantity("2 m/s", Dimension::acceleration), InputError);
+  CHECK_THROWS_AS(parse_quantity("", Dimension::dimensionless), InputError);
+}
