@@ -589,19 +589,6 @@ class Reader {
   const MaterialResolver& resolver_;
 };
 
-std::string line_and_column(const std::string& text, std::size_t byte) {
-  std::size_t line = 1, column = 1;
-  for (std::size_t i = 0; i + 1 < byte && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      column = 1;
-    } else {
-      ++column;
-    }
-  }
-  return "line " + std::to_string(line) + ", column " + std::to_string(column);
-}
-
 }  // namespace
 
 Scene parse_scene(const std::string& text, const MaterialResolver& resolver, const std::string& origin) {
@@ -611,8 +598,12 @@ Scene parse_scene(const std::string& text, const MaterialResolver& resolver, con
     try {
       doc = json::parse(text, DuplicateKeyCheck{});
     } catch (const json::parse_error& e) {
-      throw InputError("(document root): malformed JSON at " + line_and_column(text, e.byte) + ": " +
-                       e.what());
+      // nlohmann's message already names the line and column; drop its "[json.exception...]" tag.
+      std::string what = e.what();
+      if (const auto tag_end = what.find("] "); what.rfind("[json.exception", 0) == 0 && tag_end != std::string::npos) {
+        what = what.substr(tag_end + 2);
+      }
+      throw InputError("(document root): malformed JSON: " + what);
     }
     return Reader(resolver).read(doc);
   } catch (const InputError& e) {
