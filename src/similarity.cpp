@@ -1,6 +1,7 @@
 #include "grainscale/similarity.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 
@@ -12,6 +13,13 @@ namespace grainscale {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Three significant digits, for warnings.
+std::string brief(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
 
 // Largest scene length: every named length and the particle diameter.
 double largest_length_m(const Scene& s) {
@@ -361,6 +369,20 @@ SimilarityReport analyse_similarity(const Scene& scene, const ScaleOverrides& ov
         beta_of(1.0, original.kappa_n_m1_5 / original.effective_mass_kg, g);
     r.naive.beta_factor_formula = std::pow(v.alpha, -1.0) * std::pow(speed_factor, 0.2);
   }
+  if (scene.impact_speeds) {
+    // Model validity (DESIGN.md §2): quasi-static Hertz needs g << c = sqrt(Y/rho). The ratio is
+    // the same in the correctly scaled system (g and c both scale by alpha/lambda).
+    double sound_speed = std::sqrt(scene.particles.youngs_modulus_pa / scene.particles.density_kg_m3);
+    if (scene.wall) {
+      sound_speed = std::min(sound_speed, std::sqrt(scene.wall->youngs_modulus_pa / scene.wall->density_kg_m3));
+    }
+    const double g = scene.impact_speeds->max_m_s;
+    if (g / sound_speed > 0.01) {
+      r.warnings.push_back("impact speed " + brief(g) + " m/s / sound speed " + brief(sound_speed) +
+                           " m/s = " + brief(g / sound_speed) +
+                           " > 0.01: outside the quasi-static Hertz model");
+    }
+  }
   if (!scene.has(Effect::viscoelastic)) {
     r.naive.note = "viscoelastic is not listed: the collisions are elastic, no collision solved";
     return r;
@@ -383,10 +405,6 @@ SimilarityReport analyse_similarity(const Scene& scene, const ScaleOverrides& ov
   std::vector<PairCase> cases = {{"particle-particle", std::nullopt, std::nullopt}};
   if (scene.wall) cases.push_back({"particle-wall", scene.wall, ideal_wall});
 
-  double sound_speed = std::sqrt(scene.particles.youngs_modulus_pa / scene.particles.density_kg_m3);
-  if (scene.wall) {
-    sound_speed = std::min(sound_speed, std::sqrt(scene.wall->youngs_modulus_pa / scene.wall->density_kg_m3));
-  }
   for (const PairCase& pc : cases) {
     const ContactPair original = pair_of(scene.particles, radius, pc.wall);
     const ContactPair scaled = pair_of(ideal, v.alpha * radius, pc.scaled_wall);
@@ -407,20 +425,15 @@ SimilarityReport analyse_similarity(const Scene& scene, const ScaleOverrides& ov
       cmp.original_duration_s = cmp.original.duration * so.tau0_s;
       cmp.scaled_duration_s = cmp.scaled.duration * ss.tau0_s;
       // Model validity (DESIGN.md §2).
-      if (g / sound_speed > 0.01) {
-        r.warnings.push_back(std::string(pc.name) + " at " + format_number(g) +
-                             " m/s: impact speed / sound speed = " + format_number(g / sound_speed) +
-                             " > 0.01, outside the quasi-static Hertz model");
-      }
       if (cmp.original.ended && *original.damping_s > 0.1 * cmp.original_duration_s) {
-        r.warnings.push_back(std::string(pc.name) + " at " + format_number(g) + " m/s: A = " +
-                             format_number(*original.damping_s) + " s > 0.1 x collision time " +
-                             format_number(cmp.original_duration_s) + " s, outside the viscoelastic model");
+        r.warnings.push_back(std::string(pc.name) + " at " + brief(g) + " m/s: A = " +
+                             brief(*original.damping_s) + " s > 0.1 x collision time " +
+                             brief(cmp.original_duration_s) + " s, outside the viscoelastic model");
       }
       for (const CollisionResult* res : {&cmp.original, &cmp.scaled, &cmp.naive}) {
         if (!res->ended) {
-          r.warnings.push_back(std::string(pc.name) + " at " + format_number(g) + " m/s: collision (beta = " +
-                               format_number(res->beta) + ") did not end: " + res->message);
+          r.warnings.push_back(std::string(pc.name) + " at " + brief(g) + " m/s: collision (beta = " +
+                               brief(res->beta) + ") did not end: " + res->message);
         }
       }
       r.naive.collisions.push_back(cmp);
