@@ -604,6 +604,10 @@ Scene parse_scene(const std::string& text, const MaterialResolver& resolver, con
         what = what.substr(tag_end + 2);
       }
       throw InputError("(document root): malformed JSON: " + what);
+    } catch (const json::out_of_range& e) {  // e.g. a number that overflows a double
+      std::string what = e.what();
+      if (const auto tag_end = what.find("] "); tag_end != std::string::npos) what = what.substr(tag_end + 2);
+      throw InputError("(document root): malformed JSON: " + what);
     }
     return Reader(resolver).read(doc);
   } catch (const InputError& e) {

@@ -66,7 +66,10 @@ class UnitSystem {
       throw InputError("\"" + text + "\": unknown unit \"" + unit_text + "\"; " + expectation(d));
     }
     ut_unit* target = si_[static_cast<std::size_t>(d)].get();
-    if (!ut_are_convertible(unit.get(), target)) {
+    // UDUNITS-2 also calls reciprocal units convertible (Hz and s, via 1/x): demand that the
+    // quotient be dimensionless, so "5 m^-1" is not a length.
+    detail::UtUnit quotient(ut_divide(unit.get(), target));
+    if (!ut_are_convertible(unit.get(), target) || !quotient || !ut_is_dimensionless(quotient.get())) {
       throw InputError("\"" + text + "\" has the wrong dimension: \"" + unit_text + "\" is not a " +
                        to_string(d) + "; " + expectation(d));
     }

@@ -41,4 +41,7 @@ TEST_CASE("the dimension is checked and messages say what was expected") {
   CHECK_THROWS_AS(parse_quantity("nan s", Dimension::time), InputError);
   CHECK_THROWS_AS(parse_quantity("2 m/s", Dimension::acceleration), InputError);
   CHECK_THROWS_AS(parse_quantity("", Dimension::dimensionless), InputError);
+  // UDUNITS-2 converts reciprocal units (1/x); a dimension check must not accept them.
+  CHECK_THROWS_AS(parse_quantity("5 m^-1", Dimension::length), InputError);
+  CHECK_THROWS_AS(parse_quantity("2 Hz", Dimension::time), InputError);
 }
