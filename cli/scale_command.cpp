@@ -219,11 +219,17 @@ void print_table(const Scene& scene, const SimilarityReport& r) {
     std::cout << "  " << std::left << std::setw(18) << v->name << std::setw(14) << n(v->value)
               << std::setw(16) << to_string(v->status) << v->reason << '\n';
   }
-  std::cout << "\nconditions                                      original      required (scaled)\n";
+  std::cout << "\nconditions                                      original      required      condition\n";
   for (const Condition& c : r.conditions) {
     const std::string label = c.subject + " " + to_string(c.property);
     std::cout << "  " << std::left << std::setw(46) << label << std::setw(14) << n(c.original_value)
-              << n(c.required_value) << "   [" << c.formula << "]\n";
+              << std::setw(14) << n(c.required_value) << c.formula << '\n';
+    if (c.property == Property::elastic_constant) {
+      const SceneMaterial& m = c.subject == "wall" ? *scene.wall : scene.particles;
+      std::cout << "  " << std::setw(46) << (c.subject + " Y/(1-nu^2) [Pa], same density") << std::setw(14)
+                << n(c.original_value * m.density_kg_m3) << std::setw(14) << n(c.required_value * m.density_kg_m3)
+                << "K rho\n";
+    }
   }
   if (!r.lengths.empty()) {
     std::cout << "\nlengths                     original [m]  scaled [m]\n";

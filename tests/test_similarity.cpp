@@ -109,7 +109,6 @@ TEST_CASE("effects decide the conditions") {
     const char* without;
   };
   const std::string head = R"({"schema_version": 1, "lab": {"alpha": 0.5}, )";
-  const std::string steel = R"("particles": {"material": "steel", "radius": "1 cm"})";
   const Case cases[] = {
       {Effect::gravity,
        R"("effects": ["gravity", "hertz"], "gravity": {"acceleration": 9.81}, "particles": {"material": "steel", "radius": "1 cm"}})",
@@ -135,7 +134,6 @@ TEST_CASE("effects decide the conditions") {
        R"("effects": ["gravity", "buoyancy"], "gravity": {"acceleration": 9.81}, "fluid": {"density": "1 g/cm^3"}, "particles": {"material": "steel", "radius": "1 cm"}})",
        R"("effects": ["gravity"], "gravity": {"acceleration": 9.81}, "particles": {"material": "steel", "radius": "1 cm"}})"},
   };
-  (void)steel;
   for (const Case& c : cases) {
     INFO(to_string(c.effect));
     const SimilarityReport with = analyse(parse_scene(head + c.with, builtin_material_resolver()));
