@@ -11,5 +11,6 @@ void add_collide_command(CLI::App& app);
 void add_simulate_command(CLI::App& app);
 void add_materials_command(CLI::App& app);
 void add_accuracy_command(CLI::App& app);
+void add_scale_command(CLI::App& app);
 
 }  // namespace grainscale::cli

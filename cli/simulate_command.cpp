@@ -357,7 +357,7 @@ void add_simulate_command(CLI::App& app) {
       "simulate",
       "Verify the scaling laws by simulation on LAMMPS (Poschel et al. 2001, Fig. 2): run the original\n"
       "and the scaled systems, compare their time-averaged density profiles (heights / alpha).\n"
-      "Example: grainscale simulate examples/inclined_plane.json --case correct:0.0625 --case correct:16 \\\n"
+      "Example: grainscale simulate examples/simulate/inclined_plane.json --case correct:0.0625 --case correct:16 \\\n"
       "           --case naive:16 --case naive:49");
   cmd->add_option("scene", args->scene, "simulation scene file (JSON)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--alpha", args->alphas, "scale factor(s) alpha (default: the scene's lab.alpha)");

@@ -74,7 +74,7 @@ SimulationScene read_simulation_scene(const std::string& path) {
     const json& e = doc["effects"][i];
     const std::string ptr = "/effects/" + std::to_string(i);
     if (!e.is_string()) r.fail(ptr, "must be a string");
-    s.effects.insert(effect_from_string(e.get<std::string>(), path + ": " + ptr));
+    s.effects.insert(lammps_effect_from_string(e.get<std::string>(), path + ": " + ptr));
   }
 
   double g = 9.81;

@@ -119,19 +119,7 @@ std::string error_line_of_log(const std::string& log) {
 
 }  // namespace
 
-const char* to_string(Effect e) {
-  switch (e) {
-    case Effect::gravity: return "gravity";
-    case Effect::hertz: return "hertz";
-    case Effect::viscoelastic: return "viscoelastic";
-    case Effect::coulomb_friction: return "coulomb_friction";
-    case Effect::rolling_friction: return "rolling_friction";
-    case Effect::cohesion_jkr: return "cohesion_jkr";
-  }
-  return "?";
-}
-
-Effect effect_from_string(const std::string& name, const std::string& field) {
+Effect lammps_effect_from_string(const std::string& name, const std::string& field) {
   for (Effect e : {Effect::gravity, Effect::hertz, Effect::viscoelastic, Effect::coulomb_friction,
                    Effect::rolling_friction, Effect::cohesion_jkr}) {
     if (name == to_string(e)) return e;

@@ -93,8 +93,8 @@ TEST_CASE("the end criterion maps to limit_damping", "[lammps][deck]") {
 
 TEST_CASE("hertz is required and unsupported effects are input errors", "[lammps][deck]") {
   CHECK_THROWS_AS(make_deck(incline({Effect::gravity}), short_run()), InputError);
-  CHECK_THROWS_AS(effect_from_string("stokes_drag", "/effects/0"), InputError);
-  CHECK_THROWS_WITH(effect_from_string("gravty", "/effects/1"), Catch::Contains("/effects/1"));
+  CHECK_THROWS_AS(lammps_effect_from_string("stokes_drag", "/effects/0"), InputError);
+  CHECK_THROWS_WITH(lammps_effect_from_string("gravty", "/effects/1"), Catch::Contains("/effects/1"));
 }
 
 TEST_CASE("viscoelastic eta_n0 = 2 A E_eff / m_eff and the wall modulus compensation", "[lammps][deck]") {

@@ -22,17 +22,17 @@
 #include <vector>
 
 #include "grainscale/collision.hpp"
+#include "grainscale/effects.hpp"
 
 namespace grainscale {
 
 /// The effects the LAMMPS exporter can express (the names of DESIGN.md §3).
-enum class Effect { gravity, hertz, viscoelastic, coulomb_friction, rolling_friction, cohesion_jkr };
-using EffectSet = std::set<Effect>;
+using EffectSet = std::set<Effect>;  // Effect: grainscale/effects.hpp, shared with the scene
 
-const char* to_string(Effect effect);
-/// Parses an effect name; `field` (e.g. a JSON pointer) names the input in the InputError. Known
-/// effects that LAMMPS cannot express here (stokes_drag, buoyancy) are InputErrors too.
-Effect effect_from_string(const std::string& name, const std::string& field);
+/// Parses an effect name for the LAMMPS layer; `field` (e.g. a JSON pointer) names the input in
+/// the InputError. Known effects that LAMMPS cannot express here (stokes_drag, buoyancy) are
+/// InputErrors too.
+Effect lammps_effect_from_string(const std::string& name, const std::string& field);
 
 /// One granular material, SI units. Only the constants of listed effects are used.
 struct GranularMaterial {
