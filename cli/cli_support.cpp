@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <iostream>
 
 #include "grainscale/error.hpp"
@@ -110,6 +111,11 @@ MaterialDatabase open_materials_for_reading(const MaterialDbFlags& flags) {
 
 MaterialDatabase open_materials_for_writing(const MaterialDbFlags& flags) {
   return MaterialDatabase(material_db_options(flags));
+}
+
+MaterialResolver cli_material_resolver(const MaterialDbFlags& flags) {
+  return database_material_resolver(
+      std::make_shared<const MaterialDatabase>(open_materials_for_reading(flags)));
 }
 
 std::string short_number(double value, int digits) {

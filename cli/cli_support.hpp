@@ -7,6 +7,7 @@
 #include <string>
 
 #include "grainscale/materials.hpp"
+#include "grainscale/scene.hpp"
 
 namespace grainscale::cli {
 
@@ -41,6 +42,9 @@ MaterialDatabaseOptions material_db_options(const MaterialDbFlags& flags);
 MaterialDatabase open_materials_for_reading(const MaterialDbFlags& flags);
 /// For verbs that write: any problem with the user database is an error (DatabaseError, exit 1).
 MaterialDatabase open_materials_for_writing(const MaterialDbFlags& flags);
+
+/// Scene material names resolved through the materials database (read-only use, see above).
+MaterialResolver cli_material_resolver(const MaterialDbFlags& flags);
 
 /// "%.6g"-style short number for tables.
 std::string short_number(double value, int digits = 6);

@@ -22,9 +22,6 @@ namespace {
 
 using ojson = nlohmann::ordered_json;
 
-// The one place where `scale` decides how material names are looked up. Until the materials
-// database is merged, the built-in table (steel, plexiglass) answers.
-MaterialResolver material_resolver() { return builtin_material_resolver(); }
 
 struct ScaleArgs {
   std::string scene_path;
@@ -35,6 +32,7 @@ struct ScaleArgs {
   std::vector<double> lengths, times, speeds;
   std::string criterion = "overlap";
   bool json = false;
+  MaterialDbFlags db;
 };
 
 bool any_material_flag(const ScaleArgs& a) {
@@ -49,7 +47,7 @@ Scene scene_from_flags(const ScaleArgs& a) {
   Scene s;
   s.name = "command line";
   if (a.material) {
-    const MaterialResolver resolver = material_resolver();
+    const MaterialResolver resolver = cli_material_resolver(a.db);
     std::optional<SceneMaterial> m = resolver.find(*a.material);
     if (!m) {
       throw InputError("--material = \"" + *a.material + "\" is not a known material (searched " +
@@ -265,7 +263,7 @@ void run_scale(const ScaleArgs& a) {
       throw InputError("material and geometry flags (--material, --youngs, --radius, --time, ...) "
                        "cannot be combined with a scene file: edit the scene instead");
     }
-    scene = load_scene(a.scene_path, material_resolver());
+    scene = load_scene(a.scene_path, cli_material_resolver(a.db));
   } else {
     scene = scene_from_flags(a);
   }
@@ -331,6 +329,7 @@ void add_scale_command(CLI::App& app) {
       ->check(CLI::IsMember({"overlap", "force"}))
       ->capture_default_str();
   cmd->add_flag("--json", args->json, "print one JSON document on stdout instead of a table");
+  cmd->add_option("--db", args->db.db, "user materials database (see grainscale materials --help)");
   cmd->callback([args] { run_scale(*args); });
 }
 

@@ -31,30 +31,38 @@ ElasticMaterial SceneMaterial::elastic() const {
   return m;
 }
 
-MaterialResolver builtin_material_resolver() {
+MaterialResolver database_material_resolver(std::shared_ptr<const MaterialDatabase> db) {
   MaterialResolver r;
-  r.description = "the built-in table (steel, plexiglass)";
-  r.find = [](const std::string& name) -> std::optional<SceneMaterial> {
-    // Pöschel, Saluëña & Schwager, PRE 64, 011308 (2001), worked example.
-    static const char* kSource = "Kuchling, Physik (1989), as cited by Pöschel et al. 2001";
+  r.description = db->has_user_db() ? "the shipped materials and the user database"
+                                    : "the shipped materials (grainscale materials list)";
+  r.find = [db](const std::string& name) -> std::optional<SceneMaterial> {
+    const std::optional<Material> row = db->find(name);
+    if (!row) return std::nullopt;
+    if (!row->poisson_ratio) {
+      throw InputError("material '" + row->name +
+                       "' has no Poisson ratio in the database; give it inline (\"poisson_ratio\")");
+    }
     SceneMaterial m;
-    m.name = name;
-    m.source = kSource;
-    if (name == "steel") {
-      m.youngs_modulus_pa = 2.06e11;
-      m.poisson_ratio = 0.29;
-      m.density_kg_m3 = 7700.0;
-      return m;
+    m.name = row->name;
+    m.youngs_modulus_pa = row->youngs_modulus_pa;
+    m.poisson_ratio = *row->poisson_ratio;
+    m.density_kg_m3 = row->density_kg_m3;
+    m.damping_s = row->damping_s;
+    m.friction = row->friction;
+    m.surface_energy_j_m2 = row->surface_energy_j_m2;
+    m.source = "Y, nu, rho: " + row->source;
+    if (row->damping_s && !row->damping_source.empty()) m.source += "; A: " + row->damping_source;
+    if (row->friction && !row->friction_source.empty()) m.source += "; mu: " + row->friction_source;
+    if (row->surface_energy_j_m2 && !row->surface_energy_source.empty()) {
+      m.source += "; gamma: " + row->surface_energy_source;
     }
-    if (name == "plexiglass") {
-      m.youngs_modulus_pa = 3.2e9;
-      m.poisson_ratio = 0.35;
-      m.density_kg_m3 = 1200.0;
-      return m;
-    }
-    return std::nullopt;
+    return m;
   };
   return r;
+}
+
+MaterialResolver shipped_material_resolver() {
+  return database_material_resolver(std::make_shared<const MaterialDatabase>());
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -10,7 +10,7 @@ namespace {
 
 std::string message_of(const std::string& json) {
   try {
-    parse_scene(json, builtin_material_resolver(), "test.json");
+    parse_scene(json, shipped_material_resolver(), "test.json");
   } catch (const InputError& e) {
     return e.what();
   }
@@ -23,8 +23,9 @@ const char* kMinimal = R"({"schema_version": 1, "effects": ["hertz"],
 }  // namespace
 
 // The two rows are the paper's (Pöschel et al. 2001, worked example; Kuchling 1989).
-TEST_CASE("the built-in resolver knows exactly the paper's two materials") {
-  const MaterialResolver r = builtin_material_resolver();
+TEST_CASE("the shipped resolver gives the paper's rows from the materials database") {
+  // Pöschel et al. 2001, worked example: steel and plexiglass as printed in the paper.
+  const MaterialResolver r = shipped_material_resolver();
   const auto steel = r.find("steel");
   REQUIRE(steel);
   CHECK(steel->youngs_modulus_pa == 2.06e11);
@@ -36,12 +37,16 @@ TEST_CASE("the built-in resolver knows exactly the paper's two materials") {
   CHECK(plexi->youngs_modulus_pa == 3.2e9);
   CHECK(plexi->poisson_ratio == 0.35);
   CHECK(plexi->density_kg_m3 == 1200.0);
-  CHECK(plexi->source == "Kuchling, Physik (1989), as cited by Pöschel et al. 2001");
-  CHECK_FALSE(r.find("brass"));
+  CHECK(plexi->source == "Y, nu, rho: Kuchling, Physik (1989), as cited by Pöschel et al. 2001");
+  // Aliases resolve, case-insensitively (materials_db/materials.csv: "brass" is an alias of C26000).
+  const auto brass = r.find("Brass");
+  REQUIRE(brass);
+  CHECK(brass->name == "brass C26000 (70/30 cartridge brass)");
+  CHECK_FALSE(r.find("unobtainium"));
 }
 
 TEST_CASE("a minimal scene parses, with units converted to SI") {
-  const Scene s = parse_scene(kMinimal, builtin_material_resolver());
+  const Scene s = parse_scene(kMinimal, shipped_material_resolver());
   CHECK(s.effects == std::vector<Effect>{Effect::hertz});
   CHECK(s.particles.name == "steel");
   CHECK(*s.particle_radius_m == Approx(0.01).epsilon(1e-14));
@@ -53,7 +58,7 @@ TEST_CASE("an inline material with a known name starts from the resolver's row")
   const Scene s = parse_scene(R"({"schema_version": 1, "effects": ["hertz", "viscoelastic"],
     "particles": {"material": {"name": "steel", "damping": "20 us"}, "radius": 0.1},
     "impact_speeds": {"min": 1, "max": 1}, "lab": {"alpha": 0.1}})",
-                              builtin_material_resolver());
+                              shipped_material_resolver());
   CHECK(s.particles.youngs_modulus_pa == 2.06e11);
   CHECK(*s.particles.damping_s == Approx(2e-5).epsilon(1e-14));
   CHECK(s.particles.source.find("overridden in the scene: damping") != std::string::npos);

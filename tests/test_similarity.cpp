@@ -12,7 +12,7 @@ using namespace grainscale;
 namespace {
 
 Scene load_example(const std::string& name) {
-  return load_scene(std::string(GRAINSCALE_EXAMPLES_DIR) + "/" + name, builtin_material_resolver());
+  return load_scene(std::string(GRAINSCALE_EXAMPLES_DIR) + "/" + name, shipped_material_resolver());
 }
 
 const Condition* find_condition(const SimilarityReport& r, Property p, const std::string& subject = "particles") {
@@ -89,7 +89,7 @@ TEST_CASE("the paper's steel example") {
   CHECK(length_of(r, "system") == Approx(1.0).epsilon(kRel));
 
   // Plexiglass, the paper's substitute: K = 3.2e9 / (1200 (1 - 0.35^2)) = 0.304e7, within 4 %.
-  const SceneMaterial plexi = *builtin_material_resolver().find("plexiglass");
+  const SceneMaterial plexi = *shipped_material_resolver().find("plexiglass");
   const double expected = std::log(3.2e9 / (1200.0 * (1.0 - 0.35 * 0.35)) / k_required);
   CHECK(*mismatch(*find_condition(r, Property::elastic_constant), plexi) == Approx(expected).epsilon(kRel));
   CHECK_FALSE(mismatch(*find_condition(r, Property::damping), plexi));  // A unknown: cannot check
@@ -136,8 +136,8 @@ TEST_CASE("effects decide the conditions") {
   };
   for (const Case& c : cases) {
     INFO(to_string(c.effect));
-    const SimilarityReport with = analyse(parse_scene(head + c.with, builtin_material_resolver()));
-    const SimilarityReport without = analyse(parse_scene(head + c.without, builtin_material_resolver()));
+    const SimilarityReport with = analyse(parse_scene(head + c.with, shipped_material_resolver()));
+    const SimilarityReport without = analyse(parse_scene(head + c.without, shipped_material_resolver()));
     CHECK(has_condition_of(with, c.effect));
     CHECK_FALSE(has_condition_of(without, c.effect));
     // The required value follows the rule's exponents: alpha^a lambda^l.
@@ -183,7 +183,7 @@ TEST_CASE("without viscoelastic nothing is imposed on A and no collision is solv
   const Scene s = parse_scene(R"({"schema_version": 1, "effects": ["gravity", "hertz", "coulomb_friction"],
     "gravity": {"acceleration": "9.81 m/s^2"}, "impact_speeds": {"min": 1, "max": 2},
     "particles": {"material": {"name": "steel", "friction": 0.2}, "radius": "10 cm"}, "lab": {"alpha": 0.1}})",
-                              builtin_material_resolver());
+                              shipped_material_resolver());
   const SimilarityReport r = analyse(s);
   CHECK_FALSE(find_condition(r, Property::damping));
   CHECK(r.collision_solves == 0);

@@ -1,15 +1,17 @@
 // grainscale/scene.hpp — a granular system as the user describes it (scene file, JSON version 1;
 // schema in docs/scene.md): its effects, materials, lengths, impact speeds, observation times and
 // lab limits. All values SI. Material names are resolved through a MaterialResolver, the seam to
-// the materials database; builtin_material_resolver() knows only the paper's two materials.
+// the materials database (database_material_resolver; shipped_material_resolver for the shipped rows).
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "grainscale/contact.hpp"
+#include "grainscale/materials.hpp"
 #include "grainscale/effects.hpp"
 
 namespace grainscale {
@@ -37,10 +39,13 @@ struct MaterialResolver {
   std::string description;
 };
 
-/// The fallback resolver: the paper's two rows only, steel (Y = 2.06e11 Pa, nu = 0.29,
-/// rho = 7700 kg/m^3) and plexiglass (Y = 3.2e9 Pa, nu = 0.35, rho = 1200 kg/m^3), source
-/// "Kuchling, Physik (1989), as cited by Pöschel et al. 2001". Neither has damping or friction.
-MaterialResolver builtin_material_resolver();
+/// Resolves names (and aliases, case-insensitively) through a materials database: the shipped
+/// table plus the user database it was opened with. A row without a Poisson ratio is an
+/// InputError naming it. Sources of A, mu and gamma are appended to `source`.
+MaterialResolver database_material_resolver(std::shared_ptr<const MaterialDatabase> db);
+
+/// The shipped materials only (the database embedded in the library).
+MaterialResolver shipped_material_resolver();
 
 struct Fluid {
   std::optional<double> viscosity_pa_s;  ///< for stokes_drag
