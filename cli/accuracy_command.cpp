@@ -129,8 +129,9 @@ void print_table(const WorkPrecisionStudy& s) {
   std::printf("  floor: errors below the reference's uncertainty (%.1e: its cross-check difference) cannot be\n"
               "  measured; CVODE's own floor is ~1e-12 in double precision (end time located to ~1e-15 in sigma,\n"
               "  eps from sqrt(1 - D) or -x'), reached where rel_tol <= 1e-11 and eps is not small. Where eps is\n"
-              "  small (beta >= 10, overlap end) CVODE's relative error in eps is set by abs_tol (1e-3 rel_tol on\n"
-              "  x'), not rel_tol, and stays ~50 rel_tol. The master curve's proven bound is %.0e.\n",
+              "  small (beta >= 10, overlap end: eps = 10.07 beta^-5) the solver scales its absolute tolerances\n"
+              "  to that size in the creeping phase; its relative error there is 3-13 rel_tol, set by BDF's\n"
+              "  error accumulation over the long creep. The master curve's proven bound is %.0e.\n",
               measurable, kMasterCurveRelativeErrorBound);
   std::printf("  wall time %.1f s\n", s.wall_time_s);
 }
