@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <iostream>
+#include <string>
 
 #include "commands.hpp"
 #include "grainscale/error.hpp"
@@ -29,6 +30,17 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    std::string verbs;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      verbs += " " + sub->get_name();
+      if (argc > 1 && sub->get_name() == argv[1]) known = true;
+    }
+    if (argc > 1 && argv[1][0] != '-' && !known) {
+      std::cerr << "grainscale: error: unknown verb '" << argv[1] << "'; the verbs are:" << verbs
+                << "\nRun grainscale --help for usage.\n";
+      return 2;
+    }
     std::cerr << "grainscale: error: " << e.what() << "\n"
               << "Run with --help for usage.\n";
     return 2;

@@ -113,3 +113,12 @@ TEST_CASE("bad input exits 2 and names the flag, the value and the allowed range
     CHECK_THAT(r.err, Contains(c.must_contain));
   }
 }
+
+TEST_CASE("an unknown verb is named, with the list of verbs (exit 2)") {
+  const auto r = run_cli("frobnicate --json");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Contains("unknown verb 'frobnicate'") && Contains("collide"));
+  const auto none = run_cli("");
+  CHECK(none.exit_code == 2);
+  CHECK_THAT(none.err, Contains("subcommand is required"));
+}
