@@ -11,40 +11,27 @@
 #include <iostream>
 
 #include "grainscale/error.hpp"
+#include "grainscale/numeric_format.hpp"
 
 namespace grainscale::cli {
-namespace {
-
-std::string exact(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[32];
-  for (int p = 6; p <= 17; ++p) {
-    std::snprintf(buf, sizeof buf, "%.*g", p, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
-
-}  // namespace
 
 void require_positive(const std::string& flag, double value, const char* unit) {
   if (!(std::isfinite(value) && value > 0.0)) {
-    throw InputError(flag + " = " + exact(value) + (*unit ? " " : "") + unit +
+    throw InputError(flag + " = " + format_number(value) + (*unit ? " " : "") + unit +
                      " is out of range: must be a finite number > 0");
   }
 }
 
 void require_non_negative(const std::string& flag, double value, const char* unit) {
   if (!(std::isfinite(value) && value >= 0.0)) {
-    throw InputError(flag + " = " + exact(value) + (*unit ? " " : "") + unit +
+    throw InputError(flag + " = " + format_number(value) + (*unit ? " " : "") + unit +
                      " is out of range: must be a finite number >= 0");
   }
 }
 
 void require_poisson(const std::string& flag, double value) {
   if (!(std::isfinite(value) && value > -1.0 && value < 0.5)) {
-    throw InputError(flag + " = " + exact(value) + " is out of range: must lie in (-1, 0.5)");
+    throw InputError(flag + " = " + format_number(value) + " is out of range: must lie in (-1, 0.5)");
   }
 }
 

@@ -11,7 +11,7 @@
 #include "grainscale/error.hpp"
 #include "grainscale/master_curve.hpp"
 #include "grainscale/verlet.hpp"
-#include "numeric_format.hpp"
+#include "grainscale/numeric_format.hpp"
 
 namespace grainscale {
 namespace {

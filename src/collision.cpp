@@ -7,7 +7,7 @@
 #include <string>
 
 #include "grainscale/error.hpp"
-#include "numeric_format.hpp"
+#include "grainscale/numeric_format.hpp"
 #include "small_vector_ops.hpp"
 #include "sundials_handles.hpp"
 

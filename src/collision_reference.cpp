@@ -7,7 +7,7 @@
 #include <string>
 
 #include "grainscale/error.hpp"
-#include "numeric_format.hpp"
+#include "grainscale/numeric_format.hpp"
 #include "sundials_handles.hpp"
 
 namespace grainscale::detail {

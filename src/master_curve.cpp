@@ -6,7 +6,7 @@
 
 #include "grainscale/error.hpp"
 #include "master_curve_layout.hpp"
-#include "numeric_format.hpp"
+#include "grainscale/numeric_format.hpp"
 
 namespace grainscale {
 namespace {

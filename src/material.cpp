@@ -7,7 +7,7 @@
 #include "grainscale/error.hpp"
 #include "grainscale/materials.hpp"
 #include "material_names.hpp"
-#include "numeric_format.hpp"
+#include "grainscale/numeric_format.hpp"
 
 namespace grainscale {
 namespace {

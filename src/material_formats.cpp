@@ -11,7 +11,7 @@
 #include "grainscale/error.hpp"
 #include "grainscale/materials.hpp"
 #include "material_table.hpp"
-#include "numeric_format.hpp"
+#include "grainscale/numeric_format.hpp"
 
 namespace grainscale {
 namespace {

@@ -12,7 +12,7 @@
 #include "grainscale/error.hpp"
 #include "material_names.hpp"
 #include "material_table.hpp"
-#include "numeric_format.hpp"
+#include "grainscale/numeric_format.hpp"
 #include "shipped_materials.hpp"
 #include "sqlite_handles.hpp"
 

@@ -1,4 +1,4 @@
-#include "numeric_format.hpp"
+#include "grainscale/numeric_format.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -12,7 +12,7 @@
 
 #include "grainscale/error.hpp"
 #include "grainscale/units.hpp"
-#include "numeric_format.hpp"
+#include "grainscale/numeric_format.hpp"
 
 namespace grainscale {
 

@@ -4,7 +4,7 @@
 #include <string>
 
 #include "grainscale/error.hpp"
-#include "numeric_format.hpp"
+#include "grainscale/numeric_format.hpp"
 
 namespace grainscale {
 namespace {

@@ -1,4 +1,5 @@
-// Private helper: numbers in messages, printed so a user can read them back exactly.
+// grainscale/numeric_format.hpp — numbers in messages and tables, printed so that a user can
+// read them back exactly.
 #pragma once
 
 #include <string>
