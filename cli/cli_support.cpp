@@ -10,6 +10,8 @@
 #include <memory>
 #include <iostream>
 
+#include <algorithm>
+
 #include "grainscale/error.hpp"
 
 namespace grainscale::cli {
@@ -123,6 +125,29 @@ std::string short_number(double value, int digits) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.*g", digits, value);
   return buf;
+}
+
+void require_top(long top) {
+  if (top < 1 || top > 1000) {
+    throw InputError("--top = " + std::to_string(top) + " is out of range: must lie in [1, 1000]");
+  }
+}
+
+void require_category(const std::optional<std::string>& category) {
+  if (!category) return;
+  const std::vector<std::string>& all = material_categories();
+  if (std::find(all.begin(), all.end(), *category) != all.end()) return;
+  std::string list;
+  for (const std::string& a : all) list += (list.empty() ? "" : ", ") + a;
+  throw InputError("--category = \"" + *category + "\" is not a material category; allowed: " + list);
+}
+
+RestitutionModel restitution_model_from_flag(const std::string& name) {
+  RestitutionModel m;
+  if (name == "master-curve") m.source = RestitutionModel::Source::master_curve;
+  else if (name == "solver") m.source = RestitutionModel::Source::solver;
+  else m.source = RestitutionModel::Source::automatic;
+  return m;
 }
 
 }  // namespace grainscale::cli

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "grainscale/master_curve.hpp"
 #include "grainscale/materials.hpp"
 #include "grainscale/scene.hpp"
 
@@ -45,6 +46,13 @@ MaterialDatabase open_materials_for_writing(const MaterialDbFlags& flags);
 
 /// Scene material names resolved through the materials database (read-only use, see above).
 MaterialResolver cli_material_resolver(const MaterialDbFlags& flags);
+
+/// --top N in [1, 1000] (match, plan).
+void require_top(long top);
+/// --category: one of material_categories().
+void require_category(const std::optional<std::string>& category);
+/// --restitution automatic | master-curve | solver (CLI11 checks the value).
+RestitutionModel restitution_model_from_flag(const std::string& name);
 
 /// "%.6g"-style short number for tables.
 std::string short_number(double value, int digits = 6);

@@ -12,5 +12,7 @@ void add_simulate_command(CLI::App& app);
 void add_materials_command(CLI::App& app);
 void add_accuracy_command(CLI::App& app);
 void add_scale_command(CLI::App& app);
+void add_match_command(CLI::App& app);
+void add_plan_command(CLI::App& app);
 
 }  // namespace grainscale::cli

@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   grainscale::cli::add_materials_command(app);
   grainscale::cli::add_accuracy_command(app);
   grainscale::cli::add_scale_command(app);
+  grainscale::cli::add_match_command(app);
+  grainscale::cli::add_plan_command(app);
 
   try {
     app.parse(argc, argv);

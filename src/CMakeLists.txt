@@ -52,6 +52,13 @@ add_custom_command(
   COMMENT "Building, validating and embedding the shipped materials database"
   VERBATIM)
 
+# The embedded default scene of grainscale plan (compiled in, so it works from any directory).
+set(GRAINSCALE_DEFAULT_PLAN_SCENE ${PROJECT_SOURCE_DIR}/examples/paper_example_plan.json)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${GRAINSCALE_DEFAULT_PLAN_SCENE})
+file(READ ${GRAINSCALE_DEFAULT_PLAN_SCENE} GRAINSCALE_DEFAULT_PLAN_SCENE_JSON)
+set(GRAINSCALE_DEFAULT_PLAN_SCENE_NAME examples/paper_example_plan.json)
+configure_file(default_plan_scene.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_plan_scene.cpp @ONLY)
+
 add_library(grainscale
   contact.cpp
   collision.cpp
@@ -70,6 +77,10 @@ add_library(grainscale
   effects.cpp
   scene.cpp
   similarity.cpp
+  matcher.cpp
+  plan.cpp
+  report.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/default_plan_scene.cpp
 )
 set_source_files_properties(${GRAINSCALE_MASTER_CURVE_TABLE} PROPERTIES HEADER_FILE_ONLY ON)
 

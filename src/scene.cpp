@@ -38,27 +38,31 @@ MaterialResolver database_material_resolver(std::shared_ptr<const MaterialDataba
   r.find = [db](const std::string& name) -> std::optional<SceneMaterial> {
     const std::optional<Material> row = db->find(name);
     if (!row) return std::nullopt;
-    if (!row->poisson_ratio) {
-      throw InputError("material '" + row->name +
-                       "' has no Poisson ratio in the database; give it inline (\"poisson_ratio\")");
-    }
-    SceneMaterial m;
-    m.name = row->name;
-    m.youngs_modulus_pa = row->youngs_modulus_pa;
-    m.poisson_ratio = *row->poisson_ratio;
-    m.density_kg_m3 = row->density_kg_m3;
-    m.damping_s = row->damping_s;
-    m.friction = row->friction;
-    m.surface_energy_j_m2 = row->surface_energy_j_m2;
-    m.source = "Y, nu, rho: " + row->source;
-    if (row->damping_s && !row->damping_source.empty()) m.source += "; A: " + row->damping_source;
-    if (row->friction && !row->friction_source.empty()) m.source += "; mu: " + row->friction_source;
-    if (row->surface_energy_j_m2 && !row->surface_energy_source.empty()) {
-      m.source += "; gamma: " + row->surface_energy_source;
-    }
-    return m;
+    return scene_material_from(*row);
   };
   return r;
+}
+
+SceneMaterial scene_material_from(const Material& row) {
+  if (!row.poisson_ratio) {
+    throw InputError("material '" + row.name +
+                     "' has no Poisson ratio in the database; give it inline (\"poisson_ratio\")");
+  }
+  SceneMaterial m;
+  m.name = row.name;
+  m.youngs_modulus_pa = row.youngs_modulus_pa;
+  m.poisson_ratio = *row.poisson_ratio;
+  m.density_kg_m3 = row.density_kg_m3;
+  m.damping_s = row.damping_s;
+  m.friction = row.friction;
+  m.surface_energy_j_m2 = row.surface_energy_j_m2;
+  m.source = "Y, nu, rho: " + row.source;
+  if (row.damping_s && !row.damping_source.empty()) m.source += "; A: " + row.damping_source;
+  if (row.friction && !row.friction_source.empty()) m.source += "; mu: " + row.friction_source;
+  if (row.surface_energy_j_m2 && !row.surface_energy_source.empty()) {
+    m.source += "; gamma: " + row.surface_energy_source;
+  }
+  return m;
 }
 
 MaterialResolver shipped_material_resolver() {
@@ -330,7 +334,7 @@ class Reader {
     Scene scene;
     const json& root = object(doc, "", {"schema_version", "name", "description", "effects", "gravity",
                                          "particles", "wall", "fluid", "lengths", "impact_speeds",
-                                         "observation_times", "lab"});
+                                         "observation_times", "lab", "candidates"});
     const json& version = required(root, "", "schema_version", "the scene format version, 1");
     if (!version.is_number_integer() || version.get<long long>() != 1) {
       fail("/schema_version", "= " + show(version) + " is not supported: must be the integer 1");
@@ -404,6 +408,7 @@ class Reader {
       }
     }
     if (const json* v = find(root, "lab")) scene.lab = lab(*v);
+    if (const json* v = find(root, "candidates")) scene.candidates = candidates(*v);
 
     scene.validate();
     return scene;
@@ -555,6 +560,49 @@ class Reader {
       m.source = source.empty() ? "given in the scene" : source;
     }
     return m;
+  }
+
+  std::vector<std::string> string_list(const json& v, const std::string& pointer) const {
+    if (!v.is_array()) fail(pointer, "expected an array of strings, got " + type_of(v) + " " + show(v));
+    if (v.empty()) fail(pointer, "is empty: list at least one, or leave the key out");
+    std::vector<std::string> out;
+    for (std::size_t i = 0; i < v.size(); ++i) out.push_back(string(v[i], pointer + "/" + std::to_string(i)));
+    return out;
+  }
+
+  CandidateFilter candidates(const json& v) const {
+    const json& o = object(v, "/candidates", {"categories", "names"});
+    if (o.empty()) fail("/candidates", "is empty: give \"categories\" and/or \"names\", or leave it out");
+    CandidateFilter f;
+    if (const json* x = find(o, "categories")) {
+      f.categories = string_list(*x, "/candidates/categories");
+      const std::vector<std::string>& allowed = material_categories();
+      for (std::size_t i = 0; i < f.categories.size(); ++i) {
+        if (std::find(allowed.begin(), allowed.end(), f.categories[i]) == allowed.end()) {
+          std::string list;
+          for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
+          fail("/candidates/categories/" + std::to_string(i),
+               "\"" + f.categories[i] + "\" is not a material category; allowed: " + list);
+        }
+      }
+    }
+    if (const json* x = find(o, "names")) {
+      f.names = string_list(*x, "/candidates/names");
+      for (std::size_t i = 0; i < f.names.size(); ++i) {
+        const std::string pointer = "/candidates/names/" + std::to_string(i);
+        std::optional<SceneMaterial> m;
+        try {
+          m = resolver_.find ? resolver_.find(f.names[i]) : std::nullopt;
+        } catch (const InputError& e) {
+          fail(pointer, e.what());
+        }
+        if (!m) {
+          fail(pointer, "\"" + f.names[i] + "\" is not a known material (searched " + resolver_.description + ")");
+        }
+        f.names[i] = m->name;  // the canonical database name
+      }
+    }
+    return f;
   }
 
   LabLimits lab(const json& v) const {

@@ -44,6 +44,10 @@ struct MaterialResolver {
 /// InputError naming it. Sources of A, mu and gamma are appended to `source`.
 MaterialResolver database_material_resolver(std::shared_ptr<const MaterialDatabase> db);
 
+/// A database row as a scene material (the resolver's conversion). Throws InputError naming the
+/// row when its Poisson ratio is unknown.
+SceneMaterial scene_material_from(const Material& row);
+
 /// The shipped materials only (the database embedded in the library).
 MaterialResolver shipped_material_resolver();
 
@@ -73,6 +77,14 @@ struct LabLimits {
   std::optional<double> time_factor;            ///< lambda, only when it is free (no gravity)
 };
 
+/// Which database materials the substitute search (grainscale match / plan) considers. Empty
+/// lists mean "no restriction on that part"; a material passes when its category is listed or
+/// its name is listed (either suffices when both are given).
+struct CandidateFilter {
+  std::vector<std::string> categories;  ///< each one of material_categories()
+  std::vector<std::string> names;       ///< database names or aliases (checked when parsed)
+};
+
 struct Scene {
   int schema_version = 1;
   std::string name;
@@ -90,6 +102,7 @@ struct Scene {
   std::optional<SpeedRange> impact_speeds;  ///< required in scene files with viscoelastic
   std::vector<double> observation_times_s;
   LabLimits lab;
+  std::optional<CandidateFilter> candidates;  ///< empty: every database row with a Poisson ratio
 
   bool has(Effect effect) const;
   /// Checks the cross-field rules (an effect's parameters present, the effects it needs listed,

@@ -1,0 +1,143 @@
+// grainscale/matcher.hpp — the substitute search (DESIGN.md §4): for every candidate lab material,
+// NLopt chooses the continuous scale variables the scene leaves free (alpha inside the lab
+// bounds, the time factor lambda without gravity, the centrifuge factor n inside its range) to
+// minimise the mismatch of the similarity conditions; candidates are ranked by what remains.
+//
+// The mismatch of one condition is similarity.hpp's mismatch(): m = ln(candidate / required).
+// The objective is the sum of m^2 over the conditions the candidate knows (all weights 1; a
+// condition whose value the candidate lacks, e.g. an unknown damping constant A, is left out and
+// listed in `unknown_conditions`). The scale variables are chosen lexicographically:
+//   stage 1: minimise the sum of m^2 of the "scale" conditions — gravity and the elastic constant
+//            K (hertz). These fix the time unit of the contact mechanics: with K met, the
+//            collision duration over the flow's time unit and the overlap over the radius are the
+//            original's. With a free variable (n or lambda) they can be met exactly for any
+//            material, which is how the tool finds e.g. a centrifuge at n = 1/alpha for the
+//            original material itself;
+//   stage 2: with the stage-1 mismatches held (to 1e-9), minimise the sum of m^2 of the others
+//            (damping, friction, cohesion, fluid) with whatever freedom remains.
+// The ranking uses the total (stage 1 + stage 2) sum of squares.
+//
+// Hard limit (nonlinear inequality constraint): the scaled system must stay quasi-static,
+// g'_max / c' <= max(0.01, g_max / c) with c = sqrt(Y / rho) (DESIGN.md §2; never stricter than
+// the original already is). The lab bounds are bound constraints.
+//
+// What the mismatch does to the dynamics: the restitution of the scaled particle-particle
+// collision eps'(g') against the original's eps(g) over the scene's impact-speed range (g' =
+// (alpha / lambda) g), from the master curve (or the collision solver, per RestitutionModel), and
+// the collision duration over the system's time unit (sqrt(L / G) with gravity, L / g_max
+// without; L the largest scene length; scaled: lambda times that).
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "grainscale/collision.hpp"
+#include "grainscale/master_curve.hpp"
+#include "grainscale/materials.hpp"
+#include "grainscale/scene.hpp"
+#include "grainscale/similarity.hpp"
+
+namespace grainscale {
+
+struct MatchOptions {
+  /// Replaces the scene's `candidates` block: only database rows of this category (one of
+  /// material_categories()). Empty: the scene's filter, or every row with a Poisson ratio.
+  std::optional<std::string> category;
+  /// How the restitution comparison is computed (default: master curve where it covers beta and
+  /// meets required_accuracy, else the solver).
+  RestitutionModel restitution;
+  EndCriterion criterion = EndCriterion::overlap;
+  /// Impact speeds sampled geometrically in the scene's range for the comparison, in [2, 1000]
+  /// (one sample when min == max).
+  int speed_samples = 16;
+  /// Candidates whose objectives differ by less than this fraction of the larger are near ties,
+  /// in [0, 1].
+  double near_tie_relative = 1e-3;
+  /// The quasi-static limit g/c of the hard constraint, in (0, 1].
+  double max_speed_over_sound_speed = 0.01;
+  /// Objective evaluations per optimisation stage, in [10, 1e6].
+  int max_evaluations = 4000;
+  /// Throws InputError naming the field, its value and the allowed range.
+  void validate() const;
+};
+
+/// One condition at the candidate's optimum.
+struct ConditionMismatch {
+  Condition condition;                ///< required value at the candidate's scale variables
+  std::optional<double> candidate_value;  ///< what the candidate (or the lab) provides
+  std::optional<double> log_ratio;    ///< ln(candidate / required); empty when unknown
+  std::optional<double> percent;      ///< 100 (candidate / required - 1)
+  int stage = 1;                      ///< 1: scale conditions (gravity, K), 2: the others
+};
+
+struct RestitutionSample {
+  double impact_speed_m_s = 0.0;         ///< original g
+  double scaled_impact_speed_m_s = 0.0;  ///< g' = (alpha / lambda) g
+  double original_beta = 0.0, scaled_beta = 0.0;
+  double original_restitution = 1.0, scaled_restitution = 1.0;
+  double original_duration_s = 0.0, scaled_duration_s = 0.0;
+};
+
+/// The scaled particle-particle collision against the original's over the impact-speed range.
+struct RestitutionComparison {
+  /// "candidate" (its own A), "required" (A' = lambda A assumed: the candidate's A is unknown,
+  /// so this shows what the elastic mismatch alone does), or "elastic" (no viscoelastic effect).
+  std::string damping_used;
+  double max_abs_diff = 0.0;   ///< max |eps'(g') - eps(g)|
+  double mean_abs_diff = 0.0;  ///< mean over the samples
+  std::string time_unit;       ///< what the duration ratios divide by
+  double time_unit_s = 0.0, scaled_time_unit_s = 0.0;
+  double original_duration_over_time_unit = 0.0;  ///< longest collision (lowest speed) / T
+  double scaled_duration_over_time_unit = 0.0;    ///< longest scaled collision / T'
+  std::string restitution_source;  ///< "master_curve", "solver" or "master_curve+solver"
+  std::vector<RestitutionSample> samples;
+};
+
+struct OptimizerSummary {
+  std::vector<std::string> variables;  ///< the free scale variables ("alpha", ...)
+  std::string algorithm;               ///< NLopt algorithm names, or "none (no free variable)"
+  std::string start;                   ///< where the local search started
+  std::string termination;             ///< NLopt's result of the last stage
+  int evaluations = 0;
+  bool constraint_satisfied = true;    ///< the quasi-static hard limit holds at the optimum
+};
+
+struct CandidateMatch {
+  SceneMaterial material;  ///< source = provenance of every number
+  std::string category;    ///< database category ("" for a material given in the scene only)
+  bool is_original = false;  ///< the scene's own particle material (with its inline values)
+  ScaleVariables scale;      ///< optimum
+  std::vector<ConditionMismatch> mismatches;
+  double objective = 0.0;    ///< sum of squared log-ratios over the known conditions
+  int known_conditions = 0;
+  std::vector<std::string> unknown_conditions;  ///< property names the candidate lacks
+  /// Empty when the scene has no viscoelastic effect; false: A unknown, ranked without it.
+  std::optional<bool> damping_checked;
+  std::optional<RestitutionComparison> restitution;  ///< empty without hertz/radius/speeds
+  std::vector<std::string> near_tie_with;  ///< names of candidates within near_tie_relative
+  std::vector<std::string> warnings;       ///< model validity of the scaled system
+  OptimizerSummary optimizer;
+  int rank = 0;  ///< 1 = best
+};
+
+struct MatchResult {
+  ScaleChoice scale;  ///< the scene's scale variables before the search (status, bounds)
+  std::vector<std::string> free_variables;
+  std::string objective;  ///< the weighting, in words
+  std::vector<CandidateMatch> candidates;  ///< ranked, best first (all of them)
+  std::size_t skipped_without_poisson_ratio = 0;
+};
+
+/// Optimises the scale variables for one candidate material (used for the particles and, when
+/// the scene has a wall, for the wall too: one lab material).
+CandidateMatch match_candidate(const Scene& scene, const SceneMaterial& candidate,
+                               const MatchOptions& options = {});
+
+/// Every candidate of the database (filtered by options.category or the scene's `candidates`)
+/// plus the scene's own particle material, ranked. Throws InputError for invalid options or a
+/// filter that leaves no candidate.
+MatchResult match_materials(const Scene& scene, const MaterialDatabase& db, const MatchOptions& options = {});
+
+}  // namespace grainscale

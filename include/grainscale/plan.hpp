@@ -1,0 +1,85 @@
+// grainscale/plan.hpp — the experiment plan (DESIGN.md §4): the substitute search (matcher.hpp)
+// plus everything a lab needs to run the scaled experiment: alpha, lambda, n; every scaled length
+// and observation time; the recommended material and the runners-up with their mismatches and
+// the provenance of every number; lab impact speeds, collision durations and the camera frame
+// rate that resolves a collision; the naive-scaling prediction (similarity.hpp); validity
+// warnings; whether the damping could be checked.
+//
+// Without a scene the plan uses an embedded default (default_plan_scene_json(), compiled from
+// examples/paper_example_plan.json): the paper's steel example, R = 10 cm, L = 10 m, alpha = 0.1,
+// A = 2e-5 s (inline, as in the paper's Table I), impact speeds 0.05-2 m/s, observation at 100 s.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "grainscale/matcher.hpp"
+#include "grainscale/materials.hpp"
+#include "grainscale/scene.hpp"
+#include "grainscale/similarity.hpp"
+
+namespace grainscale {
+
+/// The embedded default scene (JSON text).
+const std::string& default_plan_scene_json();
+
+struct PlanOptions {
+  MatchOptions match;
+  /// How many candidates the plan lists (the recommended one included), in [1, 1000].
+  std::size_t top = 5;
+  /// Camera rule: at least this many frames per (shortest) lab collision, in [1, 1000].
+  int frames_per_collision = 10;
+  /// Lab impact speeds listed (geometric in the scene's range), in [1, 100].
+  int lab_speed_samples = 3;
+  void validate() const;
+};
+
+/// One lab collision of the recommended material (particle-particle).
+struct LabCollision {
+  double impact_speed_m_s = 0.0;      ///< original g
+  double lab_impact_speed_m_s = 0.0;  ///< g' = (alpha / lambda) g
+  double original_duration_s = 0.0;
+  double lab_duration_s = 0.0;
+  double original_restitution = 1.0;
+  double lab_restitution = 1.0;
+};
+
+/// A database row for the Ashby chart.
+struct DatabasePoint {
+  std::string name;
+  std::string category;
+  double density_kg_m3 = 0.0;
+  double plane_strain_modulus_pa = 0.0;  ///< Y / (1 - nu^2)
+};
+
+struct Plan {
+  std::string scene_name, scene_description;
+  bool default_scene = false;
+  std::vector<Effect> effects;
+  ScaleVariables scale;   ///< of the recommended material
+  ScaleChoice scene_scale;  ///< the scene's scale variables (status, bounds) before the search
+  std::string objective;
+  std::vector<ScaledLength> lengths;          ///< at the recommended alpha
+  std::vector<ScaledTime> observation_times;  ///< at the recommended lambda
+  /// K' the recommended scale variables require of the particles [m^2/s^2] (empty without hertz).
+  std::optional<double> target_elastic_constant_m2_s2;
+  std::optional<double> original_elastic_constant_m2_s2;
+  std::vector<CandidateMatch> candidates;  ///< the top ones, best first; candidates[0] is recommended
+  std::size_t candidates_considered = 0;
+  std::vector<LabCollision> lab_collisions;
+  std::optional<double> min_frame_rate_hz;  ///< frames_per_collision / shortest lab collision
+  int frames_per_collision = 10;
+  SimilarityReport naive;  ///< analyse_similarity at the recommended scale variables
+  std::vector<DatabasePoint> database;  ///< every row with a Poisson ratio
+  std::vector<std::string> warnings;    ///< original and recommended scaled system
+  std::optional<bool> damping_checked;  ///< of the recommended material; empty without viscoelastic
+  std::string damping_note;
+};
+
+/// Builds the plan. Throws InputError for invalid options or scenes.
+Plan make_plan(const Scene& scene, const MaterialDatabase& db, const PlanOptions& options = {},
+               bool default_scene = false);
+
+}  // namespace grainscale

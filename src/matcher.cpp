@@ -1,0 +1,581 @@
+#include "grainscale/matcher.hpp"
+
+#include <nlopt.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+
+#include "grainscale/contact.hpp"
+#include "grainscale/error.hpp"
+#include "numeric_format.hpp"
+
+namespace grainscale {
+namespace {
+
+// Bounds of a variable the scene leaves unbounded (lambda without gravity, one side of alpha):
+// six decades either way, far beyond any lab, finite because the optimisers need a box.
+constexpr double kOpenLower = 1e-6, kOpenUpper = 1e6;
+// Stage 2 holds every stage-1 log-ratio to within this of its stage-1 value.
+constexpr double kHoldTolerance = 1e-9;
+
+std::string brief(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+bool is_stage_one(const Condition& c) {
+  return c.property == Property::elastic_constant || c.property == Property::gravity_acceleration;
+}
+
+// The optimisation problem of one candidate, in the logarithms of the free scale variables: every
+// condition is a power law in them, so each log-ratio is linear in x and the objective of each
+// stage is a convex quadratic (with the quasi-static limit, a linear constraint) in x.
+class Problem {
+ public:
+  Problem(const Scene& scene, const SceneMaterial& candidate, const ScaleChoice& choice, const MatchOptions& o)
+      : scene_(scene), candidate_(candidate), base_(choice.values) {
+    auto add = [&](const ScaleVariable& v, bool is_free) {
+      if (!is_free) return;
+      names_.push_back(v.name);
+      lo_.push_back(std::log(v.min.value_or(kOpenLower)));
+      hi_.push_back(std::log(v.max.value_or(kOpenUpper)));
+      start_.push_back(std::log(v.value));
+    };
+    auto is_free = [](const ScaleVariable& v) {
+      return v.status == VariableStatus::bounded || v.status == VariableStatus::free;
+    };
+    alpha_free_ = is_free(choice.alpha);
+    n_free_ = is_free(choice.centrifuge_factor);
+    lambda_free_ = is_free(choice.time_factor);
+    add(choice.alpha, alpha_free_);
+    add(choice.centrifuge_factor, n_free_);
+    add(choice.time_factor, lambda_free_);
+    if (scene.has(Effect::hertz) && scene.impact_speeds) {
+      // DESIGN.md §2: quasi-static Hertz needs g << c; never ask more than the original has.
+      const double c0 = std::sqrt(scene.particles.youngs_modulus_pa / scene.particles.density_kg_m3);
+      speed_limit_ = std::max(o.max_speed_over_sound_speed, scene.impact_speeds->max_m_s / c0);
+      sound_speed_ = std::sqrt(candidate.youngs_modulus_pa / candidate.density_kg_m3);
+    }
+  }
+
+  std::size_t dimension() const { return names_.size(); }
+  const std::vector<std::string>& names() const { return names_; }
+  const std::vector<double>& lower() const { return lo_; }
+  const std::vector<double>& upper() const { return hi_; }
+  const std::vector<double>& default_start() const { return start_; }
+  int evaluations = 0;
+
+  ScaleVariables at(const double* x) const {
+    ScaleVariables v = base_;
+    std::size_t i = 0;
+    if (alpha_free_) v.alpha = std::exp(x[i++]);
+    if (n_free_) v.centrifuge_factor = std::exp(x[i++]);
+    if (lambda_free_) v.time_factor = std::exp(x[i++]);
+    if (scene_.has(Effect::gravity)) {
+      // Lab gravity n G equals the scaled acceleration G alpha^a lambda^l (the gravity rule).
+      const EffectRule& g = rule_for(Effect::gravity);
+      v.time_factor = std::pow(v.centrifuge_factor / std::pow(v.alpha, g.alpha_exponent), 1.0 / g.lambda_exponent);
+    }
+    return v;
+  }
+
+  std::vector<ConditionMismatch> mismatches(const ScaleVariables& v) const {
+    std::vector<ConditionMismatch> out;
+    for (const Condition& c : similarity_conditions(scene_, v)) {
+      ConditionMismatch m;
+      m.condition = c;
+      m.stage = is_stage_one(c) ? 1 : 2;
+      m.log_ratio = mismatch(c, candidate_, scene_.fluid);
+      if (c.subject == "environment") {
+        m.candidate_value = c.provided_value;
+      } else {
+        m.candidate_value = property_value(c.property, candidate_, scene_.fluid);
+      }
+      if (m.log_ratio) m.percent = 100.0 * std::expm1(*m.log_ratio);
+      out.push_back(m);
+    }
+    return out;
+  }
+
+  /// Known log-ratios of one stage, in condition order.
+  std::vector<double> residuals(const double* x, int stage) {
+    ++evaluations;
+    std::vector<double> r;
+    for (const ConditionMismatch& m : mismatches(at(x))) {
+      if (m.stage == stage && m.log_ratio) r.push_back(*m.log_ratio);
+    }
+    return r;
+  }
+
+  double sum_of_squares(const double* x, int stage) {
+    double s = 0.0;
+    for (double r : residuals(x, stage)) s += r * r;
+    return s;
+  }
+
+  bool has_speed_limit() const { return speed_limit_ > 0.0; }
+  /// ln((g_max alpha / lambda) / c') - ln(limit) <= 0.
+  double speed_limit_violation(const double* x) const {
+    if (!has_speed_limit()) return -1.0;
+    const ScaleVariables v = at(x);
+    return std::log(scene_.impact_speeds->max_m_s * v.alpha / v.time_factor / sound_speed_ / speed_limit_);
+  }
+  double speed_limit() const { return speed_limit_; }
+
+ private:
+  const Scene& scene_;
+  const SceneMaterial& candidate_;
+  ScaleVariables base_;
+  bool alpha_free_ = false, n_free_ = false, lambda_free_ = false;
+  std::vector<std::string> names_;
+  std::vector<double> lo_, hi_, start_;
+  double speed_limit_ = 0.0, sound_speed_ = 0.0;
+};
+
+// Solves the small symmetric system (J^T J + eps I) dx = -J^T r by Gaussian elimination.
+std::vector<double> least_squares_step(const std::vector<std::vector<double>>& jac, const std::vector<double>& r,
+                                       std::size_t n) {
+  std::vector<std::vector<double>> a(n, std::vector<double>(n + 1, 0.0));
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < n; ++j) {
+      for (std::size_t k = 0; k < r.size(); ++k) a[i][j] += jac[k][i] * jac[k][j];
+    }
+    // A tiny ridge picks the minimum-norm step (closest to the default choice) when the
+    // conditions leave a direction free.
+    a[i][i] += 1e-12;
+    for (std::size_t k = 0; k < r.size(); ++k) a[i][n] -= jac[k][i] * r[k];
+  }
+  for (std::size_t c = 0; c < n; ++c) {
+    std::size_t p = c;
+    for (std::size_t i = c + 1; i < n; ++i) {
+      if (std::abs(a[i][c]) > std::abs(a[p][c])) p = i;
+    }
+    std::swap(a[c], a[p]);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i == c) continue;
+      const double f = a[i][c] / a[c][c];
+      for (std::size_t j = c; j <= n; ++j) a[i][j] -= f * a[c][j];
+    }
+  }
+  std::vector<double> dx(n);
+  for (std::size_t i = 0; i < n; ++i) dx[i] = a[i][n] / a[i][i];
+  return dx;
+}
+
+// The closed-form optimum of stage 1: the log-ratios are linear in x, so one Gauss-Newton step
+// (Jacobian by unit differences, exact for a linear map) from the default choice is the
+// unconstrained least-squares optimum; it is then clipped to the box.
+std::vector<double> closed_form_start(Problem& p) {
+  const std::size_t n = p.dimension();
+  std::vector<double> x0 = p.default_start();
+  for (std::size_t i = 0; i < n; ++i) x0[i] = std::clamp(x0[i], p.lower()[i], p.upper()[i]);
+  const std::vector<double> r0 = p.residuals(x0.data(), 1);
+  if (r0.empty()) return x0;
+  std::vector<std::vector<double>> jac(r0.size(), std::vector<double>(n));
+  for (std::size_t j = 0; j < n; ++j) {
+    std::vector<double> x1 = x0;
+    x1[j] += 1.0;
+    const std::vector<double> r1 = p.residuals(x1.data(), 1);
+    for (std::size_t k = 0; k < r0.size(); ++k) jac[k][j] = r1[k] - r0[k];
+  }
+  const std::vector<double> dx = least_squares_step(jac, r0, n);
+  for (std::size_t i = 0; i < n; ++i) x0[i] = std::clamp(x0[i] + dx[i], p.lower()[i], p.upper()[i]);
+  return x0;
+}
+
+struct StageData {
+  Problem* problem;
+  int stage;
+};
+
+double stage_objective(unsigned, const double* x, double*, void* data) {
+  auto* d = static_cast<StageData*>(data);
+  return d->problem->sum_of_squares(x, d->stage);
+}
+
+double speed_constraint(unsigned, const double* x, double*, void* data) {
+  return static_cast<Problem*>(data)->speed_limit_violation(x);
+}
+
+struct HoldData {
+  Problem* problem;
+  std::size_t index;
+  double target;
+  double sign;
+};
+
+double hold_constraint(unsigned, const double* x, double*, void* data) {
+  auto* d = static_cast<HoldData*>(data);
+  const std::vector<double> r = d->problem->residuals(x, 1);
+  return d->sign * (r[d->index] - d->target) - kHoldTolerance;
+}
+
+const char* result_name(nlopt::result r) {
+  switch (r) {
+    case nlopt::SUCCESS: return "success";
+    case nlopt::STOPVAL_REACHED: return "stopval_reached";
+    case nlopt::FTOL_REACHED: return "ftol_reached";
+    case nlopt::XTOL_REACHED: return "xtol_reached";
+    case nlopt::MAXEVAL_REACHED: return "maxeval_reached";
+    case nlopt::MAXTIME_REACHED: return "maxtime_reached";
+    case nlopt::FAILURE: return "failure";
+    case nlopt::INVALID_ARGS: return "invalid_args";
+    case nlopt::OUT_OF_MEMORY: return "out_of_memory";
+    case nlopt::ROUNDOFF_LIMITED: return "roundoff_limited";
+    case nlopt::FORCED_STOP: return "forced_stop";
+    default: return "unknown";
+  }
+}
+
+// nlopt::opt owns its nlopt_opt (created in the constructor, destroyed in the destructor): the
+// C handle never escapes this file.
+nlopt::opt make_optimizer(nlopt::algorithm algorithm, const Problem& p, int max_evaluations) {
+  nlopt::opt opt(algorithm, static_cast<unsigned>(p.dimension()));
+  opt.set_lower_bounds(p.lower());
+  opt.set_upper_bounds(p.upper());
+  opt.set_maxeval(max_evaluations);
+  opt.set_xtol_abs(1e-12);
+  opt.set_ftol_abs(1e-20);
+  return opt;
+}
+
+std::string run(nlopt::opt& opt, std::vector<double>& x) {
+  double f = 0.0;
+  try {
+    return result_name(opt.optimize(x, f));
+  } catch (const nlopt::roundoff_limited&) {
+    return "roundoff_limited";  // x holds the best point found
+  } catch (const std::exception& e) {
+    throw SolverError(std::string("NLopt ") + opt.get_algorithm_name() + " failed: " + e.what());
+  }
+}
+
+// Chooses x for one candidate. Why these algorithms: each stage is a convex quadratic in log
+// space, so a local method started at the closed-form optimum finds the global one; COBYLA is
+// derivative-free (the objective goes through the condition table, not a formula we
+// differentiate) and, unlike BOBYQA, handles the nonlinear inequality constraints (the
+// quasi-static limit; in stage 2 the held stage-1 log-ratios). Where the closed-form start breaks
+// the quasi-static limit there is no feasible closed form: ISRES (a global evolutionary method
+// with inequality constraints; seeded, so runs are reproducible) looks for the feasible optimum
+// first and COBYLA polishes it.
+std::vector<double> optimise(Problem& p, const MatchOptions& o, OptimizerSummary& summary) {
+  std::vector<double> x = closed_form_start(p);
+  summary.start = "closed-form least-squares optimum of the scale conditions, clipped to the bounds";
+  std::vector<std::string> algorithms;
+  if (p.has_speed_limit() && p.speed_limit_violation(x.data()) > 0.0) {
+    nlopt::srand(20010701);
+    nlopt::opt global = make_optimizer(nlopt::GN_ISRES, p, o.max_evaluations);
+    StageData d{&p, 1};
+    global.set_min_objective(stage_objective, &d);
+    global.add_inequality_constraint(speed_constraint, &p, 0.0);
+    summary.termination = run(global, x);
+    algorithms.push_back(global.get_algorithm_name());
+    summary.start = "ISRES (the closed-form start breaks the quasi-static limit)";
+  }
+  {
+    nlopt::opt local = make_optimizer(nlopt::LN_COBYLA, p, o.max_evaluations);
+    StageData d{&p, 1};
+    local.set_min_objective(stage_objective, &d);
+    if (p.has_speed_limit()) local.add_inequality_constraint(speed_constraint, &p, 0.0);
+    std::vector<double> step(p.dimension());
+    for (std::size_t i = 0; i < step.size(); ++i) step[i] = std::clamp(0.1 * (p.upper()[i] - p.lower()[i]), 1e-3, 1.0);
+    local.set_initial_step(step);
+    summary.termination = run(local, x);
+    algorithms.push_back(local.get_algorithm_name());
+  }
+  // Stage 2 only when there are stage-2 conditions the candidate knows.
+  const std::vector<double> held = p.residuals(x.data(), 1);
+  if (!p.residuals(x.data(), 2).empty()) {
+    nlopt::opt local = make_optimizer(nlopt::LN_COBYLA, p, o.max_evaluations);
+    StageData d{&p, 2};
+    local.set_min_objective(stage_objective, &d);
+    if (p.has_speed_limit()) local.add_inequality_constraint(speed_constraint, &p, 0.0);
+    std::vector<HoldData> holds;
+    holds.reserve(2 * held.size());
+    for (std::size_t i = 0; i < held.size(); ++i) {
+      holds.push_back({&p, i, held[i], 1.0});
+      holds.push_back({&p, i, held[i], -1.0});
+    }
+    for (HoldData& h : holds) local.add_inequality_constraint(hold_constraint, &h, 0.0);
+    std::vector<double> step(p.dimension());
+    for (std::size_t i = 0; i < step.size(); ++i) step[i] = std::clamp(0.1 * (p.upper()[i] - p.lower()[i]), 1e-3, 1.0);
+    local.set_initial_step(step);
+    std::vector<double> x2 = x;
+    const std::string t = run(local, x2);
+    // Keep stage 2's point only if it really holds stage 1 and improves stage 2.
+    bool holds_ok = true;
+    const std::vector<double> r1 = p.residuals(x2.data(), 1);
+    for (std::size_t i = 0; i < held.size(); ++i) holds_ok = holds_ok && std::abs(r1[i] - held[i]) <= 2 * kHoldTolerance;
+    const bool feasible = !p.has_speed_limit() || p.speed_limit_violation(x2.data()) <= 1e-12;
+    if (holds_ok && feasible && p.sum_of_squares(x2.data(), 2) <= p.sum_of_squares(x.data(), 2)) x = x2;
+    summary.termination += "; stage 2: " + t;
+    algorithms.push_back(std::string(local.get_algorithm_name()) + " (stage 2)");
+  }
+  for (const std::string& a : algorithms) summary.algorithm += (summary.algorithm.empty() ? "" : ", ") + a;
+  return x;
+}
+
+double largest_length_m(const Scene& s) {
+  double largest = s.particle_radius_m ? 2.0 * *s.particle_radius_m : 0.0;
+  for (const NamedLength& l : s.lengths) largest = std::max(largest, l.value_m);
+  return largest;
+}
+
+std::vector<double> speed_samples(const SpeedRange& r, int n) {
+  if (r.max_m_s == r.min_m_s) return {r.min_m_s};
+  std::vector<double> out;
+  for (int i = 0; i < n; ++i) {
+    const double f = static_cast<double>(i) / (n - 1);
+    out.push_back(i == n - 1 ? r.max_m_s : r.min_m_s * std::pow(r.max_m_s / r.min_m_s, f));
+  }
+  return out;
+}
+
+ContactPair same_material_pair(const SceneMaterial& m, double radius_m, double damping_s) {
+  ElasticMaterial e = m.elastic();
+  e.damping_s = damping_s;
+  const Body b = Body::sphere(e, radius_m);
+  return make_contact(b, b, damping_s);
+}
+
+std::optional<RestitutionComparison> compare_restitution(const Scene& scene, const SceneMaterial& candidate,
+                                                         const ScaleVariables& v,
+                                                         const std::vector<ConditionMismatch>& mismatches,
+                                                         const MatchOptions& o, CollisionEvaluator& evaluator,
+                                                         std::vector<std::string>& warnings) {
+  if (!scene.has(Effect::hertz) || !scene.particle_radius_m || !scene.impact_speeds) return std::nullopt;
+  RestitutionComparison rc;
+  double a_original = 0.0, a_scaled = 0.0;
+  if (scene.has(Effect::viscoelastic)) {
+    a_original = *scene.particles.damping_s;
+    if (candidate.damping_s) {
+      a_scaled = *candidate.damping_s;
+      rc.damping_used = "candidate";
+    } else {
+      for (const ConditionMismatch& m : mismatches) {
+        if (m.condition.property == Property::damping && m.condition.subject == "particles") {
+          a_scaled = m.condition.required_value;
+        }
+      }
+      rc.damping_used = "required";
+    }
+  } else {
+    rc.damping_used = "elastic";
+  }
+  const double radius = *scene.particle_radius_m;
+  const ContactPair original = same_material_pair(scene.particles, radius, a_original);
+  const ContactPair scaled = same_material_pair(candidate, v.alpha * radius, a_scaled);
+  const double length = largest_length_m(scene);
+  if (scene.has(Effect::gravity)) {
+    rc.time_unit = "sqrt(L / G), L = largest scene length (" + format_number(length) + " m); scaled: lambda sqrt(L / G)";
+    rc.time_unit_s = std::sqrt(length / *scene.gravity_m_s2);
+  } else {
+    rc.time_unit = "L / g_max, L = largest scene length (" + format_number(length) + " m); scaled: lambda L / g_max";
+    rc.time_unit_s = length / scene.impact_speeds->max_m_s;
+  }
+  rc.scaled_time_unit_s = v.time_factor * rc.time_unit_s;
+  bool used_master = false, used_solver = false;
+  double sum = 0.0;
+  const double speed_factor = v.alpha / v.time_factor;
+  for (double g : speed_samples(*scene.impact_speeds, o.speed_samples)) {
+    RestitutionSample s;
+    s.impact_speed_m_s = g;
+    s.scaled_impact_speed_m_s = g * speed_factor;
+    const CollisionScales so = collision_scales(original, g);
+    const CollisionScales ss = collision_scales(scaled, s.scaled_impact_speed_m_s);
+    s.original_beta = so.beta;
+    s.scaled_beta = ss.beta;
+    const CollisionEstimate eo = evaluator.evaluate(so.beta, o.criterion);
+    const CollisionEstimate es = evaluator.evaluate(ss.beta, o.criterion);
+    bool ok = true;
+    for (const CollisionEstimate* e : {&eo, &es}) {
+      (e->source == RestitutionModel::Source::solver ? used_solver : used_master) = true;
+      if (!e->ended) {
+        warnings.push_back("collision at beta = " + brief(e == &eo ? so.beta : ss.beta) + " did not end: " + e->message);
+        ok = false;
+      }
+    }
+    if (!ok) continue;
+    s.original_restitution = eo.values.restitution;
+    s.scaled_restitution = es.values.restitution;
+    s.original_duration_s = eo.values.duration * so.tau0_s;
+    s.scaled_duration_s = es.values.duration * ss.tau0_s;
+    const double d = std::abs(s.scaled_restitution - s.original_restitution);
+    rc.max_abs_diff = std::max(rc.max_abs_diff, d);
+    sum += d;
+    rc.original_duration_over_time_unit = std::max(rc.original_duration_over_time_unit, s.original_duration_s / rc.time_unit_s);
+    rc.scaled_duration_over_time_unit = std::max(rc.scaled_duration_over_time_unit, s.scaled_duration_s / rc.scaled_time_unit_s);
+    if (a_scaled > 0.1 * s.scaled_duration_s) {
+      warnings.push_back("scaled collision at " + brief(s.scaled_impact_speed_m_s) + " m/s: A' = " + brief(a_scaled) +
+                         " s > 0.1 x collision time " + brief(s.scaled_duration_s) +
+                         " s, outside the viscoelastic model" +
+                         (rc.damping_used == "required" ? " (A' assumed = the required value)" : ""));
+    }
+    rc.samples.push_back(s);
+  }
+  if (!rc.samples.empty()) rc.mean_abs_diff = sum / static_cast<double>(rc.samples.size());
+  rc.restitution_source = used_master && used_solver ? "master_curve+solver" : used_solver ? "solver" : "master_curve";
+  const double c_scaled = std::sqrt(candidate.youngs_modulus_pa / candidate.density_kg_m3);
+  const double g_scaled = scene.impact_speeds->max_m_s * speed_factor;
+  if (g_scaled / c_scaled > 0.01) {
+    warnings.push_back("scaled impact speed " + brief(g_scaled) + " m/s / sound speed " + brief(c_scaled) +
+                       " m/s = " + brief(g_scaled / c_scaled) + " > 0.01: outside the quasi-static Hertz model");
+  }
+  return rc;
+}
+
+CandidateMatch match_one(const Scene& scene, const SceneMaterial& candidate, const ScaleChoice& choice,
+                         const MatchOptions& o, CollisionEvaluator& evaluator) {
+  CandidateMatch m;
+  m.material = candidate;
+  Problem p(scene, candidate, choice, o);
+  m.optimizer.variables = p.names();
+  std::vector<double> x;
+  if (p.dimension() == 0) {
+    m.optimizer.algorithm = "none (no free scale variable)";
+    m.optimizer.start = "the scene's scale variables";
+    m.optimizer.termination = "not run";
+  } else {
+    x = optimise(p, o, m.optimizer);
+  }
+  m.optimizer.evaluations = p.evaluations;
+  m.scale = p.at(x.data());
+  if (p.has_speed_limit() && p.speed_limit_violation(x.data()) > 1e-12) {
+    m.optimizer.constraint_satisfied = false;
+    m.warnings.push_back("no scale variables in the bounds keep g'/c' <= " + brief(p.speed_limit()));
+  }
+  m.mismatches = p.mismatches(m.scale);
+  for (const ConditionMismatch& c : m.mismatches) {
+    if (c.log_ratio) {
+      m.objective += *c.log_ratio * *c.log_ratio;
+      ++m.known_conditions;
+    } else {
+      m.unknown_conditions.push_back(c.condition.subject + " " + to_string(c.condition.property));
+    }
+    if (c.condition.property == Property::damping) {
+      m.damping_checked = m.damping_checked.value_or(true) && c.log_ratio.has_value();
+    }
+  }
+  m.restitution = compare_restitution(scene, candidate, m.scale, m.mismatches, o, evaluator, m.warnings);
+  return m;
+}
+
+}  // namespace
+
+void MatchOptions::validate() const {
+  restitution.validate();
+  if (category) {
+    const std::vector<std::string>& all = material_categories();
+    if (std::find(all.begin(), all.end(), *category) == all.end()) {
+      std::string list;
+      for (const std::string& a : all) list += (list.empty() ? "" : ", ") + a;
+      throw InputError("category = \"" + *category + "\" is not a material category; allowed: " + list);
+    }
+  }
+  if (speed_samples < 2 || speed_samples > 1000) {
+    throw InputError("speed_samples = " + std::to_string(speed_samples) + " is out of range: must lie in [2, 1000]");
+  }
+  if (!(near_tie_relative >= 0.0 && near_tie_relative <= 1.0)) {
+    throw InputError("near_tie_relative = " + format_number(near_tie_relative) + " is out of range: must lie in [0, 1]");
+  }
+  if (!(max_speed_over_sound_speed > 0.0 && max_speed_over_sound_speed <= 1.0)) {
+    throw InputError("max_speed_over_sound_speed = " + format_number(max_speed_over_sound_speed) +
+                     " is out of range: must lie in (0, 1]");
+  }
+  if (max_evaluations < 10 || max_evaluations > 1000000) {
+    throw InputError("max_evaluations = " + std::to_string(max_evaluations) + " is out of range: must lie in [10, 1e6]");
+  }
+}
+
+CandidateMatch match_candidate(const Scene& scene, const SceneMaterial& candidate, const MatchOptions& options) {
+  options.validate();
+  scene.validate();
+  CollisionEvaluator evaluator(options.restitution);
+  return match_one(scene, candidate, choose_scale_variables(scene), options, evaluator);
+}
+
+MatchResult match_materials(const Scene& scene, const MaterialDatabase& db, const MatchOptions& options) {
+  options.validate();
+  scene.validate();
+  MatchResult r;
+  r.scale = choose_scale_variables(scene);
+  r.free_variables = r.scale.free_variables();
+  r.objective =
+      "sum of squared log-ratios ln(candidate / required) over the conditions the candidate knows, all "
+      "weights 1; scale variables chosen lexicographically: first gravity and the elastic constant, then "
+      "(holding those) the other conditions";
+
+  std::vector<std::string> categories, names;
+  if (options.category) {
+    categories = {*options.category};
+  } else if (scene.candidates) {
+    categories = scene.candidates->categories;
+    names = scene.candidates->names;
+  }
+  const bool filtered = !categories.empty() || !names.empty();
+  auto passes = [&](const std::string& name, const std::string& category) {
+    if (!filtered) return true;
+    if (std::find(categories.begin(), categories.end(), category) != categories.end()) return true;
+    for (const std::string& n : names) {
+      if (lower(n) == lower(name)) return true;
+    }
+    return false;
+  };
+
+  const std::string original_name = lower(scene.particles.name);
+  std::vector<std::pair<SceneMaterial, std::string>> pool;
+  std::optional<std::string> original_category;
+  for (const Material& row : db.all()) {
+    if (lower(row.name) == original_name) original_category = row.category;
+    if (!row.poisson_ratio) {
+      ++r.skipped_without_poisson_ratio;
+      continue;
+    }
+    if (lower(row.name) == original_name) continue;  // the scene's version (with its inline values) is added below
+    if (passes(row.name, row.category)) pool.emplace_back(scene_material_from(row), row.category);
+  }
+  const bool original_passes = passes(scene.particles.name, original_category.value_or(""));
+  if (pool.empty() && !original_passes) {
+    throw InputError(std::string(options.category ? "--category" : "/candidates") +
+                     ": the filter leaves no database material with a Poisson ratio");
+  }
+
+  CollisionEvaluator evaluator(options.restitution);
+  if (original_passes) {
+    CandidateMatch m = match_one(scene, scene.particles, r.scale, options, evaluator);
+    m.is_original = true;
+    m.category = original_category.value_or("");
+    r.candidates.push_back(std::move(m));
+  }
+  for (const auto& [material, category] : pool) {
+    CandidateMatch m = match_one(scene, material, r.scale, options, evaluator);
+    m.category = category;
+    r.candidates.push_back(std::move(m));
+  }
+  std::stable_sort(r.candidates.begin(), r.candidates.end(),
+                   [](const CandidateMatch& a, const CandidateMatch& b) { return a.objective < b.objective; });
+  for (std::size_t i = 0; i < r.candidates.size(); ++i) {
+    r.candidates[i].rank = static_cast<int>(i + 1);
+    for (std::size_t j = 0; j < r.candidates.size(); ++j) {
+      if (i == j) continue;
+      const double a = r.candidates[i].objective, b = r.candidates[j].objective;
+      // Objectives that agree to 1e-15 are ties even at zero (a relative test would fail there).
+      if (std::abs(a - b) <= options.near_tie_relative * std::max(a, b) || std::abs(a - b) <= 1e-15) {
+        r.candidates[i].near_tie_with.push_back(r.candidates[j].material.name);
+      }
+    }
+  }
+  return r;
+}
+
+}  // namespace grainscale

@@ -1,0 +1,106 @@
+#include "grainscale/plan.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "grainscale/error.hpp"
+#include "numeric_format.hpp"
+
+namespace grainscale {
+
+void PlanOptions::validate() const {
+  match.validate();
+  if (top < 1 || top > 1000) {
+    throw InputError("top = " + std::to_string(top) + " is out of range: must lie in [1, 1000]");
+  }
+  if (frames_per_collision < 1 || frames_per_collision > 1000) {
+    throw InputError("frames_per_collision = " + std::to_string(frames_per_collision) +
+                     " is out of range: must lie in [1, 1000]");
+  }
+  if (lab_speed_samples < 1 || lab_speed_samples > 100) {
+    throw InputError("lab_speed_samples = " + std::to_string(lab_speed_samples) +
+                     " is out of range: must lie in [1, 100]");
+  }
+}
+
+Plan make_plan(const Scene& scene, const MaterialDatabase& db, const PlanOptions& options, bool default_scene) {
+  options.validate();
+  MatchResult match = match_materials(scene, db, options.match);
+  Plan p;
+  p.scene_name = scene.name;
+  p.scene_description = scene.description;
+  p.default_scene = default_scene;
+  p.effects = scene.effects;
+  p.scene_scale = match.scale;
+  p.objective = match.objective;
+  p.frames_per_collision = options.frames_per_collision;
+  p.candidates_considered = match.candidates.size();
+  const CandidateMatch& best = match.candidates.front();
+  p.scale = best.scale;
+
+  // The naive-scaling prediction and the scaled lengths and times, at the recommended variables.
+  ScaleOverrides at_best;
+  at_best.alpha = best.scale.alpha;
+  if (scene.has(Effect::gravity)) {
+    at_best.centrifuge_factor = best.scale.centrifuge_factor;
+  } else {
+    at_best.time_factor = best.scale.time_factor;
+  }
+  SimilarityOptions similarity;
+  similarity.criterion = options.match.criterion;
+  p.naive = analyse_similarity(scene, at_best, similarity);
+  p.lengths = p.naive.lengths;
+  p.observation_times = p.naive.observation_times;
+  for (const Condition& c : p.naive.conditions) {
+    if (c.property == Property::elastic_constant && c.subject == "particles") {
+      p.target_elastic_constant_m2_s2 = c.required_value;
+      p.original_elastic_constant_m2_s2 = c.original_value;
+    }
+  }
+
+  const std::size_t n = std::min(options.top, match.candidates.size());
+  p.candidates.assign(match.candidates.begin(), match.candidates.begin() + static_cast<long>(n));
+
+  if (best.restitution && !best.restitution->samples.empty()) {
+    const std::vector<RestitutionSample>& s = best.restitution->samples;
+    const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(options.lab_speed_samples), s.size());
+    for (std::size_t i = 0; i < k; ++i) {
+      const std::size_t j = k == 1 ? s.size() - 1 : i * (s.size() - 1) / (k - 1);
+      p.lab_collisions.push_back({s[j].impact_speed_m_s, s[j].scaled_impact_speed_m_s, s[j].original_duration_s,
+                                  s[j].scaled_duration_s, s[j].original_restitution, s[j].scaled_restitution});
+    }
+    double shortest = std::numeric_limits<double>::infinity();
+    for (const RestitutionSample& x : s) shortest = std::min(shortest, x.scaled_duration_s);
+    if (std::isfinite(shortest) && shortest > 0.0) p.min_frame_rate_hz = options.frames_per_collision / shortest;
+  }
+
+  for (const Material& row : db.all()) {
+    if (!row.poisson_ratio) continue;
+    p.database.push_back({row.name, row.category, row.density_kg_m3,
+                          row.youngs_modulus_pa / (1.0 - *row.poisson_ratio * *row.poisson_ratio)});
+  }
+
+  for (const std::string& w : p.naive.warnings) p.warnings.push_back("original system: " + w);
+  for (const std::string& w : best.warnings) p.warnings.push_back("recommended (" + best.material.name + "): " + w);
+  if (!best.near_tie_with.empty()) {
+    std::string list;
+    for (const std::string& t : best.near_tie_with) list += (list.empty() ? "" : ", ") + t;
+    p.warnings.push_back("the recommendation is a near tie (objective within " +
+                         format_number(options.match.near_tie_relative) + " relative) with: " + list);
+  }
+  p.damping_checked = best.damping_checked;
+  if (!scene.has(Effect::viscoelastic)) {
+    p.damping_note = "the scene lists no viscoelastic effect: damping is not a condition";
+  } else if (*best.damping_checked) {
+    p.damping_note = "checked: the recommended material's damping constant A is known";
+  } else {
+    p.damping_note = "could not be checked: the database has no damping constant A for " + best.material.name +
+                     "; it is ranked on the other conditions, and its restitution curve assumes the required "
+                     "A' = lambda A (measure A, e.g. with grainscale fit-damping, before relying on it)";
+    p.warnings.push_back("damping unchecked for the recommended material (" + best.material.name + ")");
+  }
+  return p;
+}
+
+}  // namespace grainscale
