@@ -20,7 +20,7 @@ namespace {
 // six decades either way, far beyond any lab, finite because the optimisers need a box.
 constexpr double kOpenLower = 1e-6, kOpenUpper = 1e6;
 // Stage 2 holds every stage-1 log-ratio to within this of its stage-1 value.
-constexpr double kHoldTolerance = 1e-9;
+constexpr double kHoldTolerance = 1e-12;
 
 std::string brief(double v) {
   char buf[32];

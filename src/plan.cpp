@@ -36,6 +36,9 @@ Plan make_plan(const Scene& scene, const MaterialDatabase& db, const PlanOptions
   p.objective = match.objective;
   p.frames_per_collision = options.frames_per_collision;
   p.candidates_considered = match.candidates.size();
+  for (const CandidateMatch& c : match.candidates) {
+    if (c.is_original) p.original = c;
+  }
   const CandidateMatch& best = match.candidates.front();
   p.scale = best.scale;
 

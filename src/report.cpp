@@ -189,6 +189,7 @@ ojson plan_json(const Plan& p) {
   d["candidates_considered"] = p.candidates_considered;
   d["candidates"] = ojson::array();
   for (const CandidateMatch& c : p.candidates) d["candidates"].push_back(candidate_json(c));
+  d["original_material"] = p.original ? candidate_json(*p.original) : ojson(nullptr);
   d["lab_collisions"] = ojson::array();
   for (const LabCollision& c : p.lab_collisions) {
     d["lab_collisions"].push_back({{"impact_speed_m_s", c.impact_speed_m_s},
@@ -228,6 +229,27 @@ ojson plan_json(const Plan& p) {
 // ------------------------------------------------------------------------------------------
 
 std::string pad(const std::string& s, std::size_t w) { return s.size() >= w ? s + " " : s + std::string(w - s.size(), ' '); }
+
+// At most five names in text output (JSON lists all).
+std::string tie_list(const CandidateMatch& c) {
+  std::string out;
+  for (std::size_t i = 0; i < c.near_tie_with.size() && i < 5; ++i) out += (i ? "; " : "") + c.near_tie_with[i];
+  if (c.near_tie_with.size() > 5) out += "; and " + std::to_string(c.near_tie_with.size() - 5) + " more (see --json)";
+  return out;
+}
+
+std::string mismatch_summary(const CandidateMatch& c);
+
+std::string original_line(const CandidateMatch& c) {
+  std::string out = "  the original material itself (" + c.material.name + "), rank " + std::to_string(c.rank) + ": alpha " +
+                    num(c.scale.alpha, 4) + ", lambda " + num(c.scale.time_factor, 4) + ", n " + num(c.scale.centrifuge_factor, 4) +
+                    "; log-ratios:";
+  for (const ConditionMismatch& m : c.mismatches) {
+    if (m.condition.subject == "environment") continue;
+    out += " " + std::string(to_string(m.condition.property)) + " " + (m.log_ratio ? signed_log(*m.log_ratio) : "unknown");
+  }
+  return out + "\n";
+}
 
 std::string mismatch_summary(const CandidateMatch& c) {
   std::string out;
@@ -274,12 +296,9 @@ std::string plan_text(const Plan& p) {
     const std::string damping = !c.damping_checked ? "n/a" : *c.damping_checked ? "checked" : "unchecked";
     o << "  " << pad(std::to_string(c.rank), 3) << pad(name, 44) << pad(num(c.objective, 3), 11)
       << pad(c.restitution ? num(c.restitution->max_abs_diff, 3) : "-", 11) << pad(damping, 10) << mismatch_summary(c) << "\n";
-    if (!c.near_tie_with.empty()) {
-      o << "     near tie with:";
-      for (const std::string& t : c.near_tie_with) o << " " << t << ";";
-      o << "\n";
-    }
+    if (!c.near_tie_with.empty()) o << "     near tie with: " << tie_list(c) << "\n";
   }
+  if (p.original) o << original_line(*p.original);
   o << "\nper-condition mismatch of " << best.material.name << " (ln(candidate / required))\n";
   for (const ConditionMismatch& m : best.mismatches) {
     o << "  " << pad(condition_label(m.condition), 40) << "required " << pad(num(m.condition.required_value), 12)
@@ -360,7 +379,7 @@ std::string plan_markdown(const Plan& p) {
   }
   o << "\n## Candidates\n\nRecommended: **" << md_escape(best.material.name) << "**. Ranked by the sum of squared "
     << "log-ratios over the known conditions (" << p.candidates_considered << " considered).\n\n";
-  o << "| # | material | alpha | objective | K mismatch | max abs d eps | damping | sources |\n|---|---|---|---|---|---|---|---|\n";
+  o << "| # | material | alpha | objective | K mismatch | max abs d eps | damping |\n|---|---|---|---|---|---|---|\n";
   for (const CandidateMatch& c : p.candidates) {
     std::string k = "-";
     for (const ConditionMismatch& m : c.mismatches) {
@@ -369,7 +388,13 @@ std::string plan_markdown(const Plan& p) {
     o << "| " << c.rank << " | " << md_escape(c.material.name) << (c.near_tie_with.empty() ? "" : " (near tie)") << " | "
       << num(c.scale.alpha, 4) << " | " << num(c.objective, 3) << " | " << k << " | "
       << (c.restitution ? num(c.restitution->max_abs_diff, 3) : "-") << " | "
-      << (!c.damping_checked ? "n/a" : *c.damping_checked ? "checked" : "unchecked") << " | " << md_escape(c.material.source) << " |\n";
+      << (!c.damping_checked ? "n/a" : *c.damping_checked ? "checked" : "unchecked") << " |\n";
+  }
+  o << "\n## Sources\n\n| material | Y [Pa] | nu | rho [kg/m^3] | A [s] | sources |\n|---|---|---|---|---|---|\n";
+  for (const CandidateMatch& c : p.candidates) {
+    o << "| " << md_escape(c.material.name) << " | " << num(c.material.youngs_modulus_pa) << " | " << num(c.material.poisson_ratio)
+      << " | " << num(c.material.density_kg_m3) << " | " << (c.material.damping_s ? num(*c.material.damping_s) : "unknown") << " | "
+      << md_escape(c.material.source) << " |\n";
   }
   o << "\n## Mismatch of " << md_escape(best.material.name) << "\n\n| condition | required | candidate | log-ratio | percent |\n|---|---|---|---|---|\n";
   for (const ConditionMismatch& m : best.mismatches) {
@@ -512,8 +537,8 @@ std::string ashby_chart_svg(const Plan& p) {
     s += "<line clip-path=\"url(#plotarea)\" id=\"target-line\" x1=\"" + f1(ax.to_px(r0)) + "\" y1=\"" + f1(ay.to_px(k * r0)) +
          "\" x2=\"" + f1(ax.to_px(r1)) + "\" y2=\"" + f1(ay.to_px(k * r1)) +
          "\" stroke=\"#c44e52\" stroke-width=\"2\" stroke-dasharray=\"8 4\"/>\n";
-    const double lr = std::pow(10.0, ax.lo + 0.15 * (ax.hi - ax.lo));
-    s += "<text x=\"" + f1(ax.to_px(lr)) + "\" y=\"" + f1(ay.to_px(k * lr) - 8) + "\" fill=\"#c44e52\">target K' = " +
+    const double lr = std::pow(10.0, ax.lo + 0.62 * (ax.hi - ax.lo));
+    s += "<text x=\"" + f1(ax.to_px(lr)) + "\" y=\"" + f1(ay.to_px(k * lr) + 16) + "\" fill=\"#c44e52\">target K' = " +
          xml(num(k, 3)) + " m&#178;/s&#178;</text>\n";
   }
   s += "<g id=\"database\" clip-path=\"url(#plotarea)\">\n";
@@ -522,13 +547,20 @@ std::string ashby_chart_svg(const Plan& p) {
          "\" r=\"3.5\" fill=\"" + category_colour(d.category) + "\" fill-opacity=\"0.75\"><title>" + xml(d.name) + "</title></circle>\n";
   }
   s += "</g>\n<g id=\"candidates\">\n";
+  // Labels in a column at the upper left (where no material lies: light and stiff), each with a
+  // leader line to its point, so clustered candidates stay readable.
+  double label_y = top + 18;
   for (const CandidateMatch& c : p.candidates) {
     const double y = c.material.youngs_modulus_pa / (1 - c.material.poisson_ratio * c.material.poisson_ratio);
     const double cx = ax.to_px(c.material.density_kg_m3), cy = ay.to_px(y);
-    std::string label = std::to_string(c.rank) + ". " + c.material.name;
+    std::string label = std::to_string(c.rank) + ". " + c.material.name + (c.is_original ? " (original)" : "");
     if (label.size() > 34) label = label.substr(0, 31) + "...";
-    s += "<circle cx=\"" + f1(cx) + "\" cy=\"" + f1(cy) + "\" r=\"7\" fill=\"none\" stroke=\"black\" stroke-width=\"1.5\"/>\n";
-    s += "<text x=\"" + f1(cx + 10) + "\" y=\"" + f1(cy - 6 + 12.0 * ((c.rank - 1) % 3) - 12) + "\" font-size=\"11\">" + xml(label) + "</text>\n";
+    const double lx = left + 10, text_end = lx + 6.2 * static_cast<double>(label.size());
+    s += "<line x1=\"" + f1(text_end + 4) + "\" y1=\"" + f1(label_y - 4) + "\" x2=\"" + f1(cx) + "\" y2=\"" + f1(cy) +
+         "\" stroke=\"#555\" stroke-width=\"0.7\"/>\n";
+    s += "<circle cx=\"" + f1(cx) + "\" cy=\"" + f1(cy) + "\" r=\"6\" fill=\"none\" stroke=\"black\" stroke-width=\"1.5\"/>\n";
+    s += "<text x=\"" + f1(lx) + "\" y=\"" + f1(label_y) + "\" font-size=\"11\">" + xml(label) + "</text>\n";
+    label_y += 15;
   }
   s += "</g>\n";
   // Legend of the categories.
@@ -694,14 +726,14 @@ std::string plan_html(const Plan& p) {
   std::string md = plan_markdown(p);
   std::string body = markdown_to_html(md);
   // The charts go after the candidates table.
-  const std::string charts = "<h2>Charts</h2>\n<figure id=\"ashby-chart\">\n" + ashby_chart_svg(p) +
+  const std::string charts = "<h2>Charts</h2>\n<div class=\"charts\">\n<figure id=\"ashby-chart\">\n" + ashby_chart_svg(p) +
                              "<figcaption>Every database material with a Poisson ratio (colour: category); the dashed "
                              "line is Y/(1-&#957;&#178;) = K' &#961;, on which a material meets the elastic condition "
                              "exactly; circles: the listed candidates.</figcaption>\n</figure>\n"
                              "<figure id=\"restitution-chart\">\n" + restitution_chart_svg(p) +
                              "<figcaption>Coefficient of restitution of the original collision at impact speed g "
-                             "and of the lab collision at g' = (&#945;/&#955;) g, particle-particle.</figcaption>\n</figure>\n";
-  const std::string marker = "<h2>Mismatch of";
+                             "and of the lab collision at g' = (&#945;/&#955;) g, particle-particle.</figcaption>\n</figure>\n</div>\n";
+  const std::string marker = "<h2>Sources";
   const std::size_t at = body.find(marker);
   body.insert(at == std::string::npos ? body.size() : at, charts);
   return "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>grainscale plan: " + xml(p.scene_name) +
@@ -710,7 +742,9 @@ std::string plan_html(const Plan& p) {
          "table{border-collapse:collapse;margin:1em 0;font-size:0.9em}\n"
          "th,td{border:1px solid #bbb;padding:0.3em 0.6em;text-align:left;vertical-align:top}\n"
          "th{background:#eee}\nfigure{margin:1.5em 0}\nfigcaption{font-size:0.9em;color:#555;max-width:820px}\n"
-         "code{background:#f3f3f3;padding:0 0.2em}\n</style>\n</head>\n<body>\n" +
+         "code{background:#f3f3f3;padding:0 0.2em}\n"
+         ".charts{display:flex;flex-wrap:wrap;gap:1em}\n.charts figure{flex:1 1 500px;margin:0}\n"
+         ".charts svg{width:100%;height:auto}\n</style>\n</head>\n<body>\n" +
          body + "<p><small>Generated by grainscale plan (report schema " + std::to_string(kReportSchemaVersion) +
          "); no external assets.</small></p>\n</body>\n</html>\n";
 }
@@ -778,12 +812,11 @@ std::string render_match(const Scene& scene, const MatchResult& r, std::size_t t
       << pad(num(c.scale.time_factor, 4), 10) << pad(num(c.scale.centrifuge_factor, 4), 9) << pad(num(c.objective, 3), 11)
       << pad(c.restitution ? num(c.restitution->max_abs_diff, 3) : "-", 11)
       << pad(!c.damping_checked ? "n/a" : *c.damping_checked ? "checked" : "unchecked", 10) << mismatch_summary(c) << "\n";
-    if (!c.near_tie_with.empty()) {
-      o << "     near tie with:";
-      for (const std::string& t : c.near_tie_with) o << " " << t << ";";
-      o << "\n";
-    }
+    if (!c.near_tie_with.empty()) o << "     near tie with: " << tie_list(c) << "\n";
     for (const std::string& w : c.warnings) o << "     warning: " << w << "\n";
+  }
+  for (const CandidateMatch& c : r.candidates) {
+    if (c.is_original) o << "\n" << original_line(c);
   }
   return o.str();
 }

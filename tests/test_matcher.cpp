@@ -30,9 +30,9 @@ TEST_CASE("alpha free in bounds with hertz and gravity: alpha = K_candidate / K_
   // K' = alpha K with n = 1, so the exact optimum is alpha = K_c / K_o inside [0.01, 0.1]
   // (min_particle_radius 1 mm / R 10 cm; max_length 1 m / system 10 m) and the nearer bound
   // outside.
-  const Scene scene = parse(R"({"schema_version": 1, "effects": ["gravity", "hertz"],
+  const Scene scene = parse(R"js({"schema_version": 1, "effects": ["gravity", "hertz"],
       "gravity": {"acceleration": 9.81}, "particles": {"material": "steel", "radius": "10 cm"},
-      "lengths": {"system": "10 m"}, "lab": {"max_length": "1 m", "min_particle_radius": "1 mm"}})");
+      "lengths": {"system": "10 m"}, "lab": {"max_length": "1 m", "min_particle_radius": "1 mm"}})js");
   const MaterialDatabase db;
   const MatchResult r = match_materials(scene, db);
   REQUIRE(r.free_variables == std::vector<std::string>{"alpha"});
@@ -85,10 +85,10 @@ TEST_CASE("restitution comparison: the ideal material gives no difference, a sti
   // Two candidates: the original's ideal scaled material (Y scaled by alpha, A by sqrt(alpha))
   // and one with 2x that stiffness. beta ~ A K^(2/5) R^-1 g^(1/5) (Eq. 7), so the second has
   // beta x 2^(2/5) at every speed.
-  const Scene scene = parse(R"({"schema_version": 1, "effects": ["gravity", "hertz", "viscoelastic"],
+  const Scene scene = parse(R"js({"schema_version": 1, "effects": ["gravity", "hertz", "viscoelastic"],
       "gravity": {"acceleration": 9.81},
       "particles": {"material": {"name": "steel", "damping": "2e-5 s"}, "radius": "10 cm"},
-      "lengths": {"system": "10 m"}, "impact_speeds": {"min": 0.05, "max": 2}, "lab": {"alpha": 0.1}})");
+      "lengths": {"system": "10 m"}, "impact_speeds": {"min": 0.05, "max": 2}, "lab": {"alpha": 0.1}})js");
   SceneMaterial ideal = scene.particles;
   ideal.name = "ideal";
   ideal.youngs_modulus_pa *= 0.1;
@@ -111,9 +111,9 @@ TEST_CASE("restitution comparison: the ideal material gives no difference, a sti
 }
 
 TEST_CASE("without gravity every material can meet K with lambda: all candidates tie and say so") {
-  const Scene scene = parse(R"({"schema_version": 1, "effects": ["hertz"],
+  const Scene scene = parse(R"js({"schema_version": 1, "effects": ["hertz"],
       "particles": {"material": "plexiglass", "radius": "2 mm"}, "lab": {"alpha": 0.5},
-      "candidates": {"names": ["steel", "PMMA (acrylic)", "granite"]}})");
+      "candidates": {"names": ["steel", "PMMA (acrylic)", "granite"]}})js");
   const MaterialDatabase db;
   const MatchResult r = match_materials(scene, db);
   REQUIRE(r.candidates.size() == 3);  // the names; the original is not among them
@@ -125,9 +125,9 @@ TEST_CASE("without gravity every material can meet K with lambda: all candidates
 }
 
 TEST_CASE("candidate filter and options are checked") {
-  const Scene scene = parse(R"({"schema_version": 1, "effects": ["gravity", "hertz"],
+  const Scene scene = parse(R"js({"schema_version": 1, "effects": ["gravity", "hertz"],
       "gravity": {"acceleration": 9.81}, "particles": {"material": "steel", "radius": "10 cm"},
-      "lab": {"alpha": 0.1}})");
+      "lab": {"alpha": 0.1}})js");
   const MaterialDatabase db;
   MatchOptions o;
   o.category = "polymer";

@@ -13,7 +13,7 @@
 //            original's. With a free variable (n or lambda) they can be met exactly for any
 //            material, which is how the tool finds e.g. a centrifuge at n = 1/alpha for the
 //            original material itself;
-//   stage 2: with the stage-1 mismatches held (to 1e-9), minimise the sum of m^2 of the others
+//   stage 2: with the stage-1 mismatches held (to 1e-12), minimise the sum of m^2 of the others
 //            (damping, friction, cohesion, fluid) with whatever freedom remains.
 // The ranking uses the total (stage 1 + stage 2) sum of squares.
 //

@@ -68,6 +68,9 @@ struct Plan {
   std::optional<double> original_elastic_constant_m2_s2;
   std::vector<CandidateMatch> candidates;  ///< the top ones, best first; candidates[0] is recommended
   std::size_t candidates_considered = 0;
+  /// The scene's own particle material as a candidate (naive scaling with the best free
+  /// variables; e.g. a centrifuge at n = 1/alpha), wherever it ranks; empty when filtered out.
+  std::optional<CandidateMatch> original;
   std::vector<LabCollision> lab_collisions;
   std::optional<double> min_frame_rate_hz;  ///< frames_per_collision / shortest lab collision
   int frames_per_collision = 10;
