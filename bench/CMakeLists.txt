@@ -9,3 +9,8 @@ target_link_libraries(bench_collision PRIVATE SUNDIALS::cvode_shared SUNDIALS::n
 add_executable(bench_accuracy bench_accuracy.cpp)
 target_link_libraries(bench_accuracy PRIVATE grainscale::grainscale grainscale_warnings)
 target_include_directories(bench_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/src)
+
+add_executable(bench_plan bench_plan.cpp)
+target_link_libraries(bench_plan PRIVATE grainscale::grainscale grainscale_warnings)
+target_compile_definitions(bench_plan PRIVATE GRAINSCALE_CLI="$<TARGET_FILE:grainscale_cli>")
+add_dependencies(bench_plan grainscale_cli)

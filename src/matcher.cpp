@@ -47,8 +47,10 @@ class Problem {
     auto add = [&](const ScaleVariable& v, bool is_free) {
       if (!is_free) return;
       names_.push_back(v.name);
-      lo_.push_back(std::log(v.min.value_or(kOpenLower)));
-      hi_.push_back(std::log(v.max.value_or(kOpenUpper)));
+      bound_lo_.push_back(v.min.value_or(kOpenLower));
+      bound_hi_.push_back(v.max.value_or(kOpenUpper));
+      lo_.push_back(std::log(bound_lo_.back()));
+      hi_.push_back(std::log(bound_hi_.back()));
       start_.push_back(std::log(v.value));
     };
     auto is_free = [](const ScaleVariable& v) {
@@ -78,9 +80,10 @@ class Problem {
   ScaleVariables at(const double* x) const {
     ScaleVariables v = base_;
     std::size_t i = 0;
-    if (alpha_free_) v.alpha = std::exp(x[i++]);
-    if (n_free_) v.centrifuge_factor = std::exp(x[i++]);
-    if (lambda_free_) v.time_factor = std::exp(x[i++]);
+    // exp(ln(bound)) may differ from the bound by an ulp: clamp, so an optimum on a bound is on it.
+    if (alpha_free_) v.alpha = std::clamp(std::exp(x[i]), bound_lo_[i], bound_hi_[i]), ++i;
+    if (n_free_) v.centrifuge_factor = std::clamp(std::exp(x[i]), bound_lo_[i], bound_hi_[i]), ++i;
+    if (lambda_free_) v.time_factor = std::clamp(std::exp(x[i]), bound_lo_[i], bound_hi_[i]), ++i;
     if (scene_.has(Effect::gravity)) {
       // Lab gravity n G equals the scaled acceleration G alpha^a lambda^l (the gravity rule).
       const EffectRule& g = rule_for(Effect::gravity);
@@ -138,7 +141,7 @@ class Problem {
   ScaleVariables base_;
   bool alpha_free_ = false, n_free_ = false, lambda_free_ = false;
   std::vector<std::string> names_;
-  std::vector<double> lo_, hi_, start_;
+  std::vector<double> lo_, hi_, start_, bound_lo_, bound_hi_;
   double speed_limit_ = 0.0, sound_speed_ = 0.0;
 };
 
@@ -173,7 +176,7 @@ std::vector<double> least_squares_step(const std::vector<std::vector<double>>& j
 }
 
 // The closed-form optimum of stage 1: the log-ratios are linear in x, so one Gauss-Newton step
-// (Jacobian by unit differences, exact for a linear map) from the default choice is the
+// (Jacobian by finite differences inside the box, exact for a linear map) from the default choice is the
 // unconstrained least-squares optimum; it is then clipped to the box.
 std::vector<double> closed_form_start(Problem& p) {
   const std::size_t n = p.dimension();
@@ -183,10 +186,14 @@ std::vector<double> closed_form_start(Problem& p) {
   if (r0.empty()) return x0;
   std::vector<std::vector<double>> jac(r0.size(), std::vector<double>(n));
   for (std::size_t j = 0; j < n; ++j) {
+    // Step inside the box (the variables are clamped to it): towards the side with more room.
+    const double room_up = p.upper()[j] - x0[j], room_down = x0[j] - p.lower()[j];
+    const double h = room_up >= room_down ? std::min(1.0, room_up) : -std::min(1.0, room_down);
+    if (h == 0.0) continue;  // a degenerate box: the variable is fixed
     std::vector<double> x1 = x0;
-    x1[j] += 1.0;
+    x1[j] += h;
     const std::vector<double> r1 = p.residuals(x1.data(), 1);
-    for (std::size_t k = 0; k < r0.size(); ++k) jac[k][j] = r1[k] - r0[k];
+    for (std::size_t k = 0; k < r0.size(); ++k) jac[k][j] = (r1[k] - r0[k]) / h;
   }
   const std::vector<double> dx = least_squares_step(jac, r0, n);
   for (std::size_t i = 0; i < n; ++i) x0[i] = std::clamp(x0[i] + dx[i], p.lower()[i], p.upper()[i]);
@@ -279,7 +286,7 @@ std::vector<double> optimise(Problem& p, const MatchOptions& o, OptimizerSummary
     global.set_min_objective(stage_objective, &d);
     global.add_inequality_constraint(speed_constraint, &p, 0.0);
     summary.termination = run(global, x);
-    algorithms.push_back(global.get_algorithm_name());
+    algorithms.push_back("GN_ISRES");
     summary.start = "ISRES (the closed-form start breaks the quasi-static limit)";
   }
   {
@@ -291,7 +298,7 @@ std::vector<double> optimise(Problem& p, const MatchOptions& o, OptimizerSummary
     for (std::size_t i = 0; i < step.size(); ++i) step[i] = std::clamp(0.1 * (p.upper()[i] - p.lower()[i]), 1e-3, 1.0);
     local.set_initial_step(step);
     summary.termination = run(local, x);
-    algorithms.push_back(local.get_algorithm_name());
+    algorithms.push_back("LN_COBYLA");
   }
   // Stage 2 only when there are stage-2 conditions the candidate knows.
   const std::vector<double> held = p.residuals(x.data(), 1);
@@ -319,7 +326,7 @@ std::vector<double> optimise(Problem& p, const MatchOptions& o, OptimizerSummary
     const bool feasible = !p.has_speed_limit() || p.speed_limit_violation(x2.data()) <= 1e-12;
     if (holds_ok && feasible && p.sum_of_squares(x2.data(), 2) <= p.sum_of_squares(x.data(), 2)) x = x2;
     summary.termination += "; stage 2: " + t;
-    algorithms.push_back(std::string(local.get_algorithm_name()) + " (stage 2)");
+    algorithms.push_back("LN_COBYLA (stage 2)");
   }
   for (const std::string& a : algorithms) summary.algorithm += (summary.algorithm.empty() ? "" : ", ") + a;
   return x;

@@ -22,6 +22,10 @@ void PlanOptions::validate() const {
     throw InputError("lab_speed_samples = " + std::to_string(lab_speed_samples) +
                      " is out of range: must lie in [1, 100]");
   }
+  if (!(adhesion_warning_speed_m_s > 0.0 && std::isfinite(adhesion_warning_speed_m_s))) {
+    throw InputError("adhesion_warning_speed_m_s = " + format_number(adhesion_warning_speed_m_s) +
+                     " is out of range: must be a finite number > 0");
+  }
 }
 
 Plan make_plan(const Scene& scene, const MaterialDatabase& db, const PlanOptions& options, bool default_scene) {
@@ -88,9 +92,19 @@ Plan make_plan(const Scene& scene, const MaterialDatabase& db, const PlanOptions
   for (const std::string& w : best.warnings) p.warnings.push_back("recommended (" + best.material.name + "): " + w);
   if (!best.near_tie_with.empty()) {
     std::string list;
-    for (const std::string& t : best.near_tie_with) list += (list.empty() ? "" : ", ") + t;
+    for (std::size_t i = 0; i < best.near_tie_with.size() && i < 5; ++i) list += (i ? "; " : "") + best.near_tie_with[i];
+    if (best.near_tie_with.size() > 5) {
+      list += "; and " + std::to_string(best.near_tie_with.size() - 5) + " more (candidates[0].near_tie_with)";
+    }
     p.warnings.push_back("the recommendation is a near tie (objective within " +
                          format_number(options.match.near_tie_relative) + " relative) with: " + list);
+  }
+  if (!scene.has(Effect::cohesion_jkr) && !p.lab_collisions.empty() &&
+      p.lab_collisions.front().lab_impact_speed_m_s < options.adhesion_warning_speed_m_s) {
+    p.warnings.push_back("lab impact speeds down to " + format_number(p.lab_collisions.front().lab_impact_speed_m_s) +
+                         " m/s are below " + format_number(options.adhesion_warning_speed_m_s) +
+                         " m/s and cohesion_jkr is not listed: slow impacts may be dominated by adhesion, which the "
+                         "model lacks (heuristic threshold)");
   }
   p.damping_checked = best.damping_checked;
   if (!scene.has(Effect::viscoelastic)) {
@@ -100,7 +114,7 @@ Plan make_plan(const Scene& scene, const MaterialDatabase& db, const PlanOptions
   } else {
     p.damping_note = "could not be checked: the database has no damping constant A for " + best.material.name +
                      "; it is ranked on the other conditions, and its restitution curve assumes the required "
-                     "A' = lambda A (measure A, e.g. with grainscale fit-damping, before relying on it)";
+                     "A' = lambda A (measure A, e.g. from a restitution measurement, before relying on it)";
     p.warnings.push_back("damping unchecked for the recommended material (" + best.material.name + ")");
   }
   return p;

@@ -246,7 +246,7 @@ std::string original_line(const CandidateMatch& c) {
                     "; log-ratios:";
   for (const ConditionMismatch& m : c.mismatches) {
     if (m.condition.subject == "environment") continue;
-    out += " " + std::string(to_string(m.condition.property)) + " " + (m.log_ratio ? signed_log(*m.log_ratio) : "unknown");
+    out += " " + std::string(m.condition.subject == "wall" ? "wall " : "") + to_string(m.condition.property) + " " + (m.log_ratio ? signed_log(*m.log_ratio) : "unknown");
   }
   return out + "\n";
 }
@@ -255,7 +255,8 @@ std::string mismatch_summary(const CandidateMatch& c) {
   std::string out;
   for (const ConditionMismatch& m : c.mismatches) {
     if (m.condition.subject == "environment") continue;
-    out += (out.empty() ? "" : ", ") + std::string(to_string(m.condition.property)) + " " +
+    out += (out.empty() ? "" : ", ") + std::string(m.condition.subject == "wall" ? "wall " : "") +
+           to_string(m.condition.property) + " " +
            (m.percent ? signed_percent(*m.percent) : std::string("unknown"));
   }
   return out;

@@ -69,6 +69,24 @@ TEST_CASE("plan with no arguments, run from /, prints the paper's example") {
   CHECK_THAT(r.out, Catch::Contains("damping: could not be checked"));
 }
 
+TEST_CASE("README's excerpt of grainscale plan is real output") {
+  const std::string readme = slurp(std::string(GRAINSCALE_SOURCE_DIR) + "/README.md");
+  const std::size_t at = readme.find("An excerpt of what the first command prints");
+  REQUIRE(at != std::string::npos);
+  const std::size_t start = readme.find("```text\n", at) + 8, end = readme.find("```", start);
+  const auto r = run_cli("plan");
+  REQUIRE(r.exit_code == 0);
+  std::istringstream in(readme.substr(start, end - start));
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line == "  ...") continue;
+    INFO(line);
+    CHECK_THAT(r.out, Catch::Contains(line + "\n"));
+    ++lines;
+  }
+  CHECK(lines >= 20);
+}
+
 TEST_CASE("plan --format json: one document with every key of docs/report.md") {
   const auto r = run_cli("plan --format json");
   REQUIRE(r.exit_code == 0);

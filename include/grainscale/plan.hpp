@@ -33,6 +33,10 @@ struct PlanOptions {
   int frames_per_collision = 10;
   /// Lab impact speeds listed (geometric in the scene's range), in [1, 100].
   int lab_speed_samples = 3;
+  /// Without the cohesion_jkr effect, lab impact speeds below this get a warning: very slow
+  /// impacts are dominated by adhesion, which the model lacks (DESIGN.md §2). A heuristic
+  /// default (sticking speeds of mm-size grains are of order mm/s to cm/s), > 0.
+  double adhesion_warning_speed_m_s = 0.01;
   void validate() const;
 };
 
