@@ -55,14 +55,12 @@ void add_match_command(CLI::App& app) {
   cmd->callback([args] {
     require_top(args->top);
     require_category(args->category);
-    const MaterialDatabase db = open_materials_for_reading(args->db);
-    const Scene scene = load_scene(args->scene_path,
-                                   database_material_resolver(std::make_shared<const MaterialDatabase>(
-                                       open_materials_for_reading(args->db))));
+    auto db = std::make_shared<const MaterialDatabase>(open_materials_for_reading(args->db));
+    const Scene scene = load_scene(args->scene_path, database_material_resolver(db));
     MatchOptions options;
     options.category = args->category;
     options.restitution = restitution_model_from_flag(args->restitution);
-    const MatchResult result = match_materials(scene, db, options);
+    const MatchResult result = match_materials(scene, *db, options);
     std::cout << render_match(scene, result, static_cast<std::size_t>(args->top), args->json);
   });
 }
