@@ -11,7 +11,7 @@
 
 #include "grainscale/contact.hpp"
 #include "grainscale/error.hpp"
-#include "numeric_format.hpp"
+#include "grainscale/numeric_format.hpp"
 
 namespace grainscale {
 namespace {

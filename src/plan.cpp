@@ -5,7 +5,7 @@
 #include <limits>
 
 #include "grainscale/error.hpp"
-#include "numeric_format.hpp"
+#include "grainscale/numeric_format.hpp"
 
 namespace grainscale {
 
