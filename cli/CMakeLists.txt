@@ -7,6 +7,7 @@ add_executable(grainscale_cli
   materials_command.cpp
   accuracy_command.cpp
   scale_command.cpp
+  fit_damping_command.cpp
 )
 set_target_properties(grainscale_cli PROPERTIES OUTPUT_NAME grainscale)
 target_link_libraries(grainscale_cli PRIVATE grainscale::grainscale grainscale_warnings

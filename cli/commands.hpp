@@ -12,5 +12,6 @@ void add_simulate_command(CLI::App& app);
 void add_materials_command(CLI::App& app);
 void add_accuracy_command(CLI::App& app);
 void add_scale_command(CLI::App& app);
+void add_fit_damping_command(CLI::App& app);
 
 }  // namespace grainscale::cli

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   grainscale::cli::add_materials_command(app);
   grainscale::cli::add_accuracy_command(app);
   grainscale::cli::add_scale_command(app);
+  grainscale::cli::add_fit_damping_command(app);
 
   try {
     app.parse(argc, argv);

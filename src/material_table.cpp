@@ -124,6 +124,20 @@ void MaterialInserter::insert(const Material& m) {
   stmt_.step(("cannot insert material '" + m.name + "'").c_str());
 }
 
+void update_damping(const Connection& db, const std::string& name, double damping_s,
+                    const std::string& damping_source) {
+  Statement s(db, "UPDATE materials SET damping_s = ?1, damping_source = ?2 WHERE name = ?3");
+  s.bind(1, damping_s);
+  s.bind_text_or_null(2, damping_source);
+  s.bind(3, name);
+  const std::string what = "cannot update the damping of material '" + name + "'";
+  s.step(what.c_str());
+  const int changed = sqlite3_changes(db.get());
+  if (changed != 1) {
+    throw DatabaseError(db.label() + ": " + what + ": " + std::to_string(changed) + " rows matched, expected 1");
+  }
+}
+
 std::optional<int> schema_version(const Connection& db) {
   {
     Statement has_meta(db, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'meta'");

@@ -42,6 +42,11 @@ class MaterialInserter {
   Statement stmt_;
 };
 
+/// Sets damping_s and damping_source of the row named `name` (NOCASE); DatabaseError unless
+/// exactly one row changed.
+void update_damping(const Connection& db, const std::string& name, double damping_s,
+                    const std::string& damping_source);
+
 /// The schema version recorded in `meta`, or empty when the database has no `meta` table.
 std::optional<int> schema_version(const Connection& db);
 

@@ -320,6 +320,30 @@ std::size_t MaterialDatabase::add_all(std::vector<Material> materials, const std
   return materials.size();
 }
 
+Material MaterialDatabase::set_user_damping(const std::string& name, double damping_s,
+                                            const std::string& damping_source) {
+  if (auto shipped = detail::find_material(impl_->shipped, name, MaterialOrigin::shipped)) {
+    throw InputError("material '" + shipped->name +
+                     "' is a shipped material, which is read-only: store the value in a user copy instead");
+  }
+  Impl& d = *impl_;
+  auto unknown = [&] {
+    (void)get(name);  // throws "unknown material" with suggestions
+    return InputError("unknown material '" + name + "'");
+  };
+  if (!d.user_has_schema()) throw unknown();
+  d.prepare_user_db_for_writing();
+  detail::Transaction tx(d.user);  // BEGIN IMMEDIATE: the lookup and the update see one state
+  std::optional<Material> row = detail::find_material(d.user, name, MaterialOrigin::user);
+  if (!row) throw unknown();
+  row->damping_s = damping_s;
+  row->damping_source = damping_source;
+  row->validate("material '" + row->name + "': ");
+  detail::update_damping(d.user, row->name, damping_s, damping_source);
+  tx.commit();
+  return *row;
+}
+
 std::size_t MaterialDatabase::import_file(const std::string& path) {
   const std::string ext = lower_extension(path);
   if (ext != ".csv" && ext != ".json") {

@@ -153,6 +153,12 @@ class MaterialDatabase {
   /// Adds all of `materials` in one transaction, or none. `row_labels[i]` (e.g. "file.csv row 3")
   /// prefixes the error of row i; when empty, "row i+1" is used. Returns the number added.
   std::size_t add_all(std::vector<Material> materials, const std::vector<std::string>& row_labels = {});
+  /// Sets the dissipative constant A and its source on the user row named `name` (or one of its
+  /// aliases), in one transaction, and returns the row as stored. The shipped rows are read-only:
+  /// for a shipped material this throws InputError (add a user copy with add() instead), as it
+  /// does for an unknown name or an invalid value (A < 0, empty source). DatabaseError when the
+  /// user database cannot be written.
+  Material set_user_damping(const std::string& name, double damping_s, const std::string& damping_source);
   /// Reads a .csv or .json file (by extension; see docs/materials.md) and adds its rows with
   /// add_all(). Errors name the file, the row and the field. Returns the number added.
   std::size_t import_file(const std::string& path);
