@@ -250,6 +250,31 @@ TEST_CASE("user database: duplicates are refused, ignoring case, against shipped
   CHECK(user_count(db) == 1);
 }
 
+TEST_CASE("set_user_damping updates a user row in place and refuses shipped and unknown rows") {
+  TempDir dir;
+  const std::string path = dir.file("user.db");
+  MaterialDatabase db = user_db(path);
+  Material m = sample("my PMMA");
+  m.aliases = {"pmma-1"};
+  db.add(m);
+  const Material updated = db.set_user_damping("PMMA-1", 3.5e-6, "fit-damping of drops.csv (5 points)");
+  CHECK(updated.name == "my PMMA");
+  CHECK(updated.damping_s == 3.5e-6);
+  // A second connection sees the committed row.
+  const Material stored = user_db(path).get("my pmma");
+  CHECK(stored.damping_s == 3.5e-6);
+  CHECK(stored.damping_source == "fit-damping of drops.csv (5 points)");
+  CHECK(stored.youngs_modulus_pa == 3.1e9);
+  CHECK_THROWS_WITH(db.set_user_damping("steel", 1e-6, "x"),
+                    Catch::Contains("'steel' is a shipped material, which is read-only"));
+  CHECK_FALSE(db.get("steel").damping_s);
+  CHECK_THROWS_AS(db.set_user_damping("no such thing", 1e-6, "x"), InputError);
+  // The row's own rules hold: a value needs its source, A >= 0.
+  CHECK_THROWS_WITH(db.set_user_damping("my PMMA", 1e-6, ""), Catch::Contains("damping_source"));
+  CHECK_THROWS_WITH(db.set_user_damping("my PMMA", -1.0, "x"), Catch::Contains("damping_s"));
+  CHECK(user_db(path).get("my PMMA").damping_s == 3.5e-6);
+}
+
 TEST_CASE("user database: names with quotes and SQL fragments are stored and found literally") {
   TempDir dir;
   MaterialDatabase db = user_db(dir.file("user.db"));
