@@ -9,6 +9,7 @@ add_executable(grainscale_cli
   scale_command.cpp
   match_command.cpp
   plan_command.cpp
+  fit_damping_command.cpp
 )
 set_target_properties(grainscale_cli PROPERTIES OUTPUT_NAME grainscale)
 target_link_libraries(grainscale_cli PRIVATE grainscale::grainscale grainscale_warnings

@@ -14,5 +14,6 @@ void add_accuracy_command(CLI::App& app);
 void add_scale_command(CLI::App& app);
 void add_match_command(CLI::App& app);
 void add_plan_command(CLI::App& app);
+void add_fit_damping_command(CLI::App& app);
 
 }  // namespace grainscale::cli

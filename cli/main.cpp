@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   grainscale::cli::add_scale_command(app);
   grainscale::cli::add_match_command(app);
   grainscale::cli::add_plan_command(app);
+  grainscale::cli::add_fit_damping_command(app);
 
   try {
     app.parse(argc, argv);

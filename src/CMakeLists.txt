@@ -81,6 +81,8 @@ add_library(grainscale
   plan.cpp
   report.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_plan_scene.cpp
+  calibration.cpp
+  calibration_data.cpp
 )
 set_source_files_properties(${GRAINSCALE_MASTER_CURVE_TABLE} PROPERTIES HEADER_FILE_ONLY ON)
 
