@@ -3,7 +3,6 @@ add_executable(grainscale_cli
   cli_support.cpp
   collide_command.cpp
   simulate_command.cpp
-  simulate_scene.cpp
   materials_command.cpp
   accuracy_command.cpp
   scale_command.cpp

@@ -15,7 +15,8 @@
 #include "grainscale/density_profile.hpp"
 #include "grainscale/error.hpp"
 #include "grainscale/lammps.hpp"
-#include "simulate_scene.hpp"
+#include "grainscale/scene.hpp"
+#include "grainscale/similarity.hpp"
 
 namespace grainscale::cli {
 namespace {
@@ -34,6 +35,7 @@ struct SimulateArgs {
   std::optional<int> size_classes;
   std::optional<double> steps_per_collision;
   bool json = false;
+  MaterialDbFlags db;
 };
 
 struct Case {
@@ -108,6 +110,8 @@ std::vector<Case> cases_of(const SimulateArgs& a, double scene_alpha) {
 
 struct CaseResult {
   Case spec;
+  ScaleVariables scale;  ///< alpha = time_factor = 1 for the original
+  RunOptions options;
   LammpsDeck deck;
   LammpsRunResult run;
   DensityProfile profile;
@@ -188,33 +192,60 @@ nlohmann::json comparison_json(const ProfileComparison& c) {
           {"agree_within_error", c.agree}};
 }
 
+// The scene's alpha (lab block), the default case when neither --alpha nor --case is given.
+double scene_alpha(const Scene& scene, const std::string& path) {
+  const double alpha = choose_scale_variables(scene).values.alpha;
+  if (alpha == 1.0) {
+    throw InputError(path + ": /lab: alpha = 1 leaves nothing to compare: give /lab/alpha, --alpha or --case");
+  }
+  return alpha;
+}
+
+std::string binning_summary(const LammpsDeck& d) {
+  std::string s = std::to_string(d.classes.size()) + " size class(es), ";
+  if (d.radius_binning == RadiusBinning::snap) {
+    s += "radii snapped to the class centres (largest change " + short_number(100.0 * d.max_radius_snap, 3) + " %)";
+  } else {
+    s += "radii as drawn";
+  }
+  return s + "; restitution shift from binning " + short_number(d.max_binning_shift, 3) + " (CollisionSolver)";
+}
+
 void run_simulate(const SimulateArgs& a) {
-  SimulationScene scene = read_simulation_scene(a.scene);
+  const Scene scene = load_scene(a.scene, cli_material_resolver(a.db));
+  LammpsSetup setup;
+  try {
+    setup = lammps_setup(scene);
+  } catch (const InputError& e) {
+    throw InputError(a.scene + ": " + e.what());
+  }
   if (a.duration) {
     require_positive("--duration", *a.duration, "s");
-    const double frac = scene.run.steady_from_s / scene.run.duration_s;
-    scene.run.duration_s = *a.duration;
-    scene.run.steady_from_s = frac * *a.duration;
+    const double frac = setup.run.steady_from_s / setup.run.duration_s;
+    setup.run.duration_s = *a.duration;
+    setup.run.steady_from_s = frac * *a.duration;
   }
   if (a.size_classes) {
     if (*a.size_classes < 1 || *a.size_classes > 64) {
       throw InputError("--size-classes = " + std::to_string(*a.size_classes) + " is out of range: must lie in [1, 64]");
     }
-    scene.run.size_classes = *a.size_classes;
+    setup.run.size_classes = *a.size_classes;
   }
   if (a.steps_per_collision) {
     if (!(*a.steps_per_collision >= 5 && *a.steps_per_collision <= 1e7)) {
       throw InputError("--steps-per-collision = " + short_number(*a.steps_per_collision, 17) +
                        " is out of range: must lie in [5, 1e7]");
     }
-    scene.run.steps_per_collision = *a.steps_per_collision;
+    setup.run.steps_per_collision = *a.steps_per_collision;
   }
   if (a.ranks < 1 || a.ranks > 4096) {
     throw InputError("--ranks = " + std::to_string(a.ranks) + " is out of range: must lie in [1, 4096]");
   }
-  std::vector<Case> cases = cases_of(a, scene.alpha);
+  const std::string name = scene.name.empty() ? "scene" : scene.name;
+  std::vector<Case> cases =
+      cases_of(a, a.alphas.empty() && a.cases.empty() ? scene_alpha(scene, a.scene) : 1.0);
   const bool export_only = !a.export_dir.empty();
-  const std::string root = export_only ? a.export_dir : (a.workdir.empty() ? "simulate-" + scene.name : a.workdir);
+  const std::string root = export_only ? a.export_dir : (a.workdir.empty() ? "simulate-" + name : a.workdir);
   write_deck(LammpsDeck{}, root);  // creates the directory (empty deck files are overwritten below)
   std::remove((root + "/" + kDeckInput).c_str());
   std::remove((root + "/" + kDeckData).c_str());
@@ -223,9 +254,11 @@ void run_simulate(const SimulateArgs& a) {
   for (Case& c : cases) {
     CaseResult r;
     r.spec = c;
-    const GranularSystem sys = c.original ? scene.system : scale_system(scene.system, c.alpha, c.scaling);
-    const RunOptions opts = c.original ? scene.run : scaled_run_options(scene.run, c.alpha);
-    r.deck = make_deck(sys, opts);
+    // The similarity engine chooses lambda for the scene's effects (sqrt(alpha) with gravity).
+    r.scale = c.original ? ScaleVariables{} : simulation_scale_variables(setup.system, c.alpha);
+    const GranularSystem sys = c.original ? setup.system : scale_system(setup.system, r.scale, c.scaling);
+    r.options = c.original ? setup.run : scaled_run_options(setup.run, r.scale);
+    r.deck = make_deck(sys, r.options);
     c.dir = root + "/" + dir_name(c);
     r.spec.dir = c.dir;
     write_deck(r.deck, c.dir);
@@ -274,11 +307,10 @@ void run_simulate(const SimulateArgs& a) {
               << " steps of " << short_number(r.deck.timestep_s) << " s on " << a.ranks << " rank(s)\n";
     r.run = run_lammps(r.spec.dir, r.deck, runner);
     r.ran = true;
-    const double alpha = r.spec.original ? 1.0 : r.spec.alpha;
-    const RunOptions opts = r.spec.original ? scene.run : scaled_run_options(scene.run, alpha);
-    const long from_step = static_cast<long>(std::floor(opts.steady_from_s / r.deck.timestep_s + 1e-6));
-    r.profile = average_profile(read_profile_blocks(r.spec.dir + "/" + kDeckProfile), from_step, opts.profile_bin_m,
-                                1.0 / alpha, 1.0 / std::sqrt(alpha));
+    const long from_step = static_cast<long>(std::floor(r.options.steady_from_s / r.deck.timestep_s + 1e-6));
+    // Back to the original's units: heights / alpha, speeds / (alpha / lambda).
+    r.profile = average_profile(read_profile_blocks(r.spec.dir + "/" + kDeckProfile), from_step,
+                                r.options.profile_bin_m, 1.0 / r.scale.alpha, r.scale.time_factor / r.scale.alpha);
     std::cerr << "simulate: [" << r.spec.label << "] done in " << short_number(r.run.wall_time_s, 4) << " s\n";
   }
   const CaseResult& original = results.front();
@@ -286,11 +318,11 @@ void run_simulate(const SimulateArgs& a) {
   for (std::size_t i = 1; i < results.size(); ++i) comparisons.push_back(compare_profiles(results[i].profile, original.profile));
 
   const std::string svg_path = a.svg.empty() ? root + "/profiles.svg" : a.svg;
-  write_file_atomically(svg_path, svg_plot("Density profiles, " + scene.name + " (heights / alpha)", results));
+  write_file_atomically(svg_path, svg_plot("Density profiles, " + name + " (heights / alpha)", results));
 
   if (a.json) {
     nlohmann::json doc;
-    doc["scene"] = scene.name;
+    doc["scene"] = name;
     doc["ranks"] = a.ranks;
     doc["svg"] = svg_path;
     doc["runs"] = nlohmann::json::array();
@@ -303,8 +335,14 @@ void run_simulate(const SimulateArgs& a) {
       j["dir"] = r.spec.dir;
       j["particles"] = r.deck.flowing_count;
       j["base_particles"] = r.deck.base_count;
+      j["time_factor"] = r.scale.time_factor;
       j["size_classes"] = r.deck.classes.size();
-      j["max_binning_restitution_shift"] = r.deck.max_binning_shift;
+      j["radius_binning"] = to_string(r.deck.radius_binning);
+      j["max_radius_snap"] = r.deck.max_radius_snap;
+      j["binning_restitution_shift"] = r.deck.max_binning_shift;
+      j["binning_check_speeds_m_s"] = r.options.binning_check_speeds_m_s.empty()
+                                          ? std::vector<double>{r.options.reference_impact_speed_m_s}
+                                          : r.options.binning_check_speeds_m_s;
       j["timestep_s"] = r.deck.timestep_s;
       j["steps"] = r.deck.steps;
       j["wall_time_s"] = r.run.wall_time_s;
@@ -322,7 +360,7 @@ void run_simulate(const SimulateArgs& a) {
     print_json(doc);
     return;
   }
-  std::cout << "Scaling verified by simulation (LAMMPS, " << a.ranks << " rank(s)): " << scene.name << "\n"
+  std::cout << "Scaling verified by simulation (LAMMPS, " << a.ranks << " rank(s)): " << name << "\n"
             << "Profiles: packing fraction against height / alpha; differences against the original with\n"
             << "the statistical error of block averages.\n\n";
   std::printf("  %-20s %8s %12s %9s %10s %10s %10s %10s %9s %7s\n", "case", "blocks", "wall time s", "max |d|",
@@ -345,6 +383,7 @@ void run_simulate(const SimulateArgs& a) {
                "   last third minus first third; many errors means no steady state yet)\n"
             << "  plot: " << svg_path << "\n";
   for (const CaseResult& r : results) {
+    std::cout << "  binning (" << r.spec.label << "): " << binning_summary(r.deck) << "\n";
     for (const std::string& n : r.deck.notes) std::cout << "  note (" << r.spec.label << "): " << n << "\n";
   }
 }
@@ -357,9 +396,11 @@ void add_simulate_command(CLI::App& app) {
       "simulate",
       "Verify the scaling laws by simulation on LAMMPS (Poschel et al. 2001, Fig. 2): run the original\n"
       "and the scaled systems, compare their time-averaged density profiles (heights / alpha).\n"
-      "Example: grainscale simulate examples/simulate/inclined_plane.json --case correct:0.0625 --case correct:16 \\\n"
+      "Example: grainscale simulate examples/inclined_plane.json --case correct:0.0625 --case correct:16 \\\n"
       "           --case naive:16 --case naive:49");
-  cmd->add_option("scene", args->scene, "simulation scene file (JSON)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("scene", args->scene, "scene file with a /simulation block (JSON, docs/scene.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
   cmd->add_option("--alpha", args->alphas, "scale factor(s) alpha (default: the scene's lab.alpha)");
   cmd->add_option("--scaling", args->scaling, "for each --alpha: correct, naive or both")
       ->check(CLI::IsMember({"correct", "naive", "both"}))
@@ -373,6 +414,7 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--lmp", args->lmp, "LAMMPS executable")->capture_default_str();
   cmd->add_option("--size-classes", args->size_classes, "atom types for the radius distribution, in [1, 64]");
   cmd->add_option("--steps-per-collision", args->steps_per_collision, "timestep = collision duration / this, >= 5");
+  cmd->add_option("--db", args->db.db, "user materials database (see grainscale materials --help)");
   cmd->add_flag("--json", args->json, "print one JSON document on stdout instead of a table");
   cmd->callback([args] { run_simulate(*args); });
 }

@@ -179,10 +179,50 @@ void GranularSystem::validate() const {
   }
 }
 
-GranularSystem scale_system(const GranularSystem& s, double alpha, Scaling scaling) {
+namespace {
+
+// The system as the similarity engine sees it: its effects, one particle material (only the
+// parameters of listed effects) and the magnitude of gravity.
+Scene similarity_view(const GranularSystem& s) {
+  Scene scene;
+  scene.name = s.label;
+  scene.effects.assign(s.effects.begin(), s.effects.end());
+  if (has(s, Effect::gravity)) scene.gravity_m_s2 = std::hypot(s.gravity_m_s2[0], s.gravity_m_s2[1]);
+  SceneMaterial& m = scene.particles;
+  m.name = "particles";
+  m.youngs_modulus_pa = s.material.youngs_modulus_pa;
+  m.poisson_ratio = s.material.poisson_ratio;
+  m.density_kg_m3 = s.material.density_kg_m3;
+  if (has(s, Effect::viscoelastic)) m.damping_s = s.material.damping_s;
+  if (has(s, Effect::coulomb_friction)) m.friction = s.material.friction_coefficient;
+  if (has(s, Effect::rolling_friction)) m.rolling_friction = s.material.rolling_friction_coefficient;
+  if (has(s, Effect::cohesion_jkr)) m.surface_energy_j_m2 = s.material.surface_energy_j_m2;
+  return scene;
+}
+
+}  // namespace
+
+ScaleVariables simulation_scale_variables(const GranularSystem& s, double alpha) {
   require(std::isfinite(alpha) && alpha > 0, "alpha", alpha, "must be a finite number > 0");
+  ScaleOverrides overrides;
+  overrides.alpha = alpha;
+  return choose_scale_variables(similarity_view(s), overrides).values;
+}
+
+GranularSystem scale_system(const GranularSystem& s, double alpha, Scaling scaling) {
+  return scale_system(s, simulation_scale_variables(s, alpha), scaling);
+}
+
+GranularSystem scale_system(const GranularSystem& s, const ScaleVariables& v, Scaling scaling) {
+  require(std::isfinite(v.alpha) && v.alpha > 0, "alpha", v.alpha, "must be a finite number > 0");
+  require(std::isfinite(v.time_factor) && v.time_factor > 0, "time_factor", v.time_factor,
+          "must be a finite number > 0");
+  require(std::isfinite(v.centrifuge_factor) && v.centrifuge_factor >= 1, "centrifuge_factor",
+          v.centrifuge_factor, "must be a finite number >= 1");
+  const Scene view = similarity_view(s);
+  const std::vector<Condition> conditions = similarity_conditions(view, v);
   GranularSystem t = s;
-  const double lambda = std::sqrt(alpha);  // gravity unchanged: t' = sqrt(alpha) t
+  const double alpha = v.alpha, speed = v.alpha / v.time_factor;
   t.length_m *= alpha;
   t.height_m *= alpha;
   t.base_radius_m *= alpha;
@@ -191,15 +231,27 @@ GranularSystem scale_system(const GranularSystem& s, double alpha, Scaling scali
     p.x_m *= alpha;
     p.y_m *= alpha;
     p.radius_m *= alpha;
-    p.vx_m_s *= alpha / lambda;
-    p.vy_m_s *= alpha / lambda;
+    p.vx_m_s *= speed;
+    p.vy_m_s *= speed;
   }
+  for (const Condition& c : conditions) {
+    if (c.property != Property::gravity_acceleration || c.original_value == 0.0) continue;
+    const double lab = *mismatch(c, view.particles);  // log(n G / required)
+    if (std::fabs(lab) > 1e-9) {
+      throw InputError("scale variables alpha = " + num(alpha) + ", time_factor = " + num(v.time_factor) +
+                       ", centrifuge_factor = " + num(v.centrifuge_factor) + " break the gravity condition " +
+                       c.formula);
+    }
+  }
+  // The lab provides n G (the gravity condition; n = 1 without a centrifuge).
+  for (double& g : t.gravity_m_s2) g *= v.centrifuge_factor;
   if (scaling == Scaling::correct) {
-    // DESIGN.md §3 with n = 1: K' = alpha K (rho, nu kept: Y' = alpha Y), A' = lambda A,
-    // mu' = mu, mu_r' = mu_r, gamma'/rho' = (alpha^3/lambda^2) gamma/rho = alpha^2 gamma/rho.
-    t.material.youngs_modulus_pa *= alpha * alpha / (lambda * lambda);
-    t.material.damping_s *= lambda;
-    t.material.surface_energy_j_m2 *= alpha * alpha * alpha / (lambda * lambda);
+    const SceneMaterial ideal = ideal_scaled_material(view.particles, conditions, "particles");
+    t.material.youngs_modulus_pa = ideal.youngs_modulus_pa;
+    if (ideal.damping_s) t.material.damping_s = *ideal.damping_s;
+    if (ideal.friction) t.material.friction_coefficient = *ideal.friction;
+    if (ideal.rolling_friction) t.material.rolling_friction_coefficient = *ideal.rolling_friction;
+    if (ideal.surface_energy_j_m2) t.material.surface_energy_j_m2 = *ideal.surface_energy_j_m2;
   }
   std::ostringstream label;
   label << to_string(scaling) << " alpha=" << num(alpha);
@@ -225,19 +277,100 @@ void RunOptions::validate() const {
           "must lie in (0, block = " + num(block_s) + " s]");
   require(progress_lines >= 1 && progress_lines <= 100000, "progress_lines", progress_lines,
           "must lie in [1, 100000]");
+  for (double g : binning_check_speeds_m_s) {
+    require(std::isfinite(g) && g > 0, "binning_check_speeds", g, "must be finite numbers > 0 m/s");
+  }
 }
 
-RunOptions scaled_run_options(const RunOptions& o, double alpha) {
+RunOptions scaled_run_options(const RunOptions& o, const ScaleVariables& v) {
   RunOptions t = o;
-  const double lambda = std::sqrt(alpha);
+  const double lambda = v.time_factor, speed = v.alpha / v.time_factor;
   t.duration_s *= lambda;
   t.steady_from_s *= lambda;
   t.block_s *= lambda;
   t.sample_s *= lambda;
-  t.reference_impact_speed_m_s *= alpha / lambda;
-  t.profile_bin_m *= alpha;
-  t.profile_top_m *= alpha;
+  t.reference_impact_speed_m_s *= speed;
+  for (double& g : t.binning_check_speeds_m_s) g *= speed;
+  t.profile_bin_m *= v.alpha;
+  t.profile_top_m *= v.alpha;
   return t;
+}
+
+namespace {
+
+bool same_material(const SceneMaterial& a, const SceneMaterial& b) {
+  return a.youngs_modulus_pa == b.youngs_modulus_pa && a.poisson_ratio == b.poisson_ratio &&
+         a.density_kg_m3 == b.density_kg_m3 && a.damping_s == b.damping_s && a.friction == b.friction &&
+         a.rolling_friction == b.rolling_friction && a.surface_energy_j_m2 == b.surface_energy_j_m2;
+}
+
+}  // namespace
+
+LammpsSetup lammps_setup(const Scene& scene) {
+  if (!scene.simulation) {
+    throw InputError("/simulation: missing: grainscale simulate needs a simulation block (docs/scene.md)");
+  }
+  const SimulationSpec& sim = *scene.simulation;
+  LammpsSetup setup;
+  GranularSystem& s = setup.system;
+  s.label = "original";
+  for (std::size_t i = 0; i < scene.effects.size(); ++i) {
+    s.effects.insert(lammps_effect_from_string(to_string(scene.effects[i]), "/effects/" + std::to_string(i)));
+  }
+  if (!s.effects.count(Effect::hertz)) {
+    throw InputError("/effects: \"hertz\" is required by /simulation: LAMMPS' hertz/material is the contact "
+                     "model every other effect is added to");
+  }
+  if (scene.wall) {
+    if (sim.base == SimulationBase::rough) {
+      throw InputError("/wall: the simulated rough base is a layer of frozen particles (/simulation/base); "
+                       "remove /wall or use \"base\": \"flat\"");
+    }
+    if (!same_material(*scene.wall, scene.particles)) {
+      throw InputError("/wall/material: the simulated flat base is made of the particle material; a wall of "
+                       "another material is not supported by grainscale simulate");
+    }
+  }
+  const SceneMaterial& m = scene.particles;
+  s.material.youngs_modulus_pa = m.youngs_modulus_pa;
+  s.material.poisson_ratio = m.poisson_ratio;
+  s.material.density_kg_m3 = m.density_kg_m3;
+  s.material.damping_s = m.damping_s.value_or(0.0);
+  s.material.friction_coefficient = m.friction.value_or(0.0);
+  s.material.rolling_friction_coefficient = m.rolling_friction.value_or(0.0);
+  s.material.surface_energy_j_m2 = m.surface_energy_j_m2.value_or(0.0);
+  // Box frame: x down the slope, y normal to the plane.
+  const double g = scene.gravity_m_s2.value_or(0.0);
+  s.gravity_m_s2 = {g * std::sin(sim.slope_rad), -g * std::cos(sim.slope_rad)};
+  s.length_m = sim.periodic_length_m;
+  s.periodic_x = true;
+  s.height_m = sim.box_height_m;
+  s.base = sim.base == SimulationBase::rough ? BaseKind::rough : BaseKind::flat_wall;
+  s.base_radius_m = sim.base_radius_m;
+  s.fill_count = sim.particle_count;
+  s.mean_radius_m = scene.particle_radius_m.value_or(0.0);
+  s.radius_spread = sim.radius_spread;
+  s.seed = sim.seed;
+
+  RunOptions& o = setup.run;
+  o.duration_s = sim.duration_s;
+  o.steady_from_s = sim.averaging_from_s;
+  o.block_s = sim.block_s;
+  o.sample_s = sim.sample_s;
+  o.profile_bin_m = sim.profile_bin_m;
+  o.profile_top_m = sim.profile_top_m;
+  o.size_classes = sim.size_classes;
+  o.radius_binning = sim.radius_binning;
+  o.steps_per_collision = sim.steps_per_collision;
+  o.reference_impact_speed_m_s = sim.reference_impact_speed_m_s;
+  o.criterion = sim.end_criterion;
+  if (scene.impact_speeds) {
+    const double lo = scene.impact_speeds->min_m_s, hi = scene.impact_speeds->max_m_s;
+    o.binning_check_speeds_m_s = lo == hi ? std::vector<double>{lo} : std::vector<double>{lo, std::sqrt(lo * hi), hi};
+  }
+  s.validate();
+  o.validate();
+  return setup;
 }
 
 LammpsDeck make_deck(const GranularSystem& s, const RunOptions& o) {
@@ -265,15 +398,22 @@ LammpsDeck make_deck(const GranularSystem& s, const RunOptions& o) {
     rmin = s.mean_radius_m * (1.0 - s.radius_spread);
     rmax = s.mean_radius_m * (1.0 + s.radius_spread);
   }
-  const int K = (rmax > rmin * (1.0 + 1e-12)) ? o.size_classes : 1;
+  const bool polydisperse = rmax > rmin * (1.0 + 1e-12);
+  const int K = polydisperse ? o.size_classes : 1;
   const double width = (rmax - rmin) / K;
+  // Snapping moves each drawn radius to its class centre: one radius per class, so the class
+  // reference mass is the true mass and eta_n0 is exact for every pair.
+  const bool snap = polydisperse && s.spheres.empty() && o.radius_binning == RadiusBinning::snap;
+  deck.radius_binning = snap ? RadiusBinning::snap : RadiusBinning::continuous;
   for (int c = 0; c < K; ++c) {
     SizeClass sc;
     sc.type = c + 1;
     sc.radius_min_m = rmin + c * width;
     sc.radius_max_m = (c + 1 == K) ? rmax : rmin + (c + 1) * width;
-    sc.reference_mass_kg =
-        std::sqrt(sphere_mass(sc.radius_min_m, rho) * sphere_mass(sc.radius_max_m, rho));
+    if (snap) sc.radius_min_m = sc.radius_max_m = rmin + (c + 0.5) * width;
+    sc.reference_mass_kg = sc.radius_min_m == sc.radius_max_m
+                               ? sphere_mass(sc.radius_min_m, rho)
+                               : std::sqrt(sphere_mass(sc.radius_min_m, rho) * sphere_mass(sc.radius_max_m, rho));
     deck.classes.push_back(sc);
   }
   auto class_of = [&](double r) {
@@ -283,8 +423,11 @@ LammpsDeck make_deck(const GranularSystem& s, const RunOptions& o) {
   std::vector<Atom> atoms;
   for (const PlacedSphere& p : flowing) {
     const int c = class_of(p.radius_m);
-    deck.classes[static_cast<std::size_t>(c)].count++;
-    atoms.push_back({c + 1, p.radius_m, p.x_m, p.y_m, p.vx_m_s, p.vy_m_s});
+    SizeClass& sc = deck.classes[static_cast<std::size_t>(c)];
+    sc.count++;
+    const double r = snap ? sc.radius_min_m : p.radius_m;
+    deck.max_radius_snap = std::max(deck.max_radius_snap, std::fabs(r - p.radius_m) / p.radius_m);
+    atoms.push_back({c + 1, r, p.x_m, p.y_m, p.vx_m_s, p.vy_m_s});
   }
   deck.flowing_count = static_cast<int>(atoms.size());
   const int base_type = K + 1;
@@ -302,18 +445,21 @@ LammpsDeck make_deck(const GranularSystem& s, const RunOptions& o) {
     const double mi = deck.classes[static_cast<std::size_t>(ti - 1)].reference_mass_kg;
     if (tj == 0 || tj == base_type) return mi;  // wall or frozen base: m_eff = m_i
     const double mj = deck.classes[static_cast<std::size_t>(tj - 1)].reference_mass_kg;
-    return mi * mj / (mi + mj);
+    return mi / (1.0 + mi / mj);  // as make_contact computes it, so snapped classes are exact to the bit
   };
   auto eta_n0 = [&](int ti, int tj) { return 2.0 * A * E_eff / pair_mass(ti, tj); };
 
   // Restitution shift from binning, with grainscale's CollisionSolver (worst corner of the classes).
   CollisionSolver solver;
   const ElasticMaterial elastic = elastic_of(mat, A);
-  auto restitution = [&](const Body& a, const Body& b, double damping_s) {
+  auto restitution = [&](const Body& a, const Body& b, double damping_s, double speed_m_s) {
     const ContactPair pair = make_contact(a, b, damping_s);
-    PhysicalCollision pc = collide(pair, o.reference_impact_speed_m_s, o.criterion, solver);
+    PhysicalCollision pc = collide(pair, speed_m_s, o.criterion, solver);
     return pc.result.ended ? pc.result.restitution : std::nan("");
   };
+  const std::vector<double> check_speeds = o.binning_check_speeds_m_s.empty()
+                                               ? std::vector<double>{o.reference_impact_speed_m_s}
+                                               : o.binning_check_speeds_m_s;
   auto partner = [&](int tj, double rj) {
     if (tj == 0) return Body::wall(elastic);
     if (tj == base_type) return frozen_sphere(elastic, s.base_radius_m);
@@ -330,20 +476,27 @@ LammpsDeck make_deck(const GranularSystem& s, const RunOptions& o) {
       const SizeClass& cj = deck.classes[static_cast<std::size_t>(tj - 1)];
       rj_list = {cj.radius_min_m, cj.radius_max_m};
     }
+    if (rj_list.size() == 2 && rj_list[0] == rj_list[1]) rj_list.pop_back();  // snapped class
+    std::vector<double> ri_list{ci.radius_min_m, ci.radius_max_m};
+    if (ri_list[0] == ri_list[1]) ri_list.pop_back();
     shift.max_abs_shift = -1.0;
-    for (double ri : {ci.radius_min_m, ci.radius_max_m}) {
-      for (double rj : rj_list) {
-        const Body a = Body::sphere(elastic, ri);
-        const Body b = partner(tj, rj);
-        const double m_true = make_contact(a, b).effective_mass_kg;
-        // LAMMPS damps with eta_n0 a m_eff_true: the A it realises is A m_true / m_ref.
-        const double A_binned = A * m_true / pair_mass(ti, tj);
-        const double e_exact = restitution(a, b, A), e_binned = restitution(a, b, A_binned);
-        const double d = std::fabs(e_binned - e_exact);
-        if (d > shift.max_abs_shift) {
-          shift.max_abs_shift = d;
-          shift.restitution_exact = e_exact;
-          shift.restitution_binned = e_binned;
+    for (double speed : check_speeds) {
+      for (double ri : ri_list) {
+        for (double rj : rj_list) {
+          const Body a = Body::sphere(elastic, ri);
+          const Body b = partner(tj, rj);
+          const double m_true = make_contact(a, b).effective_mass_kg;
+          // LAMMPS damps with eta_n0 a m_eff_true: the A it realises is A m_true / m_ref.
+          const double A_binned = A * (m_true / pair_mass(ti, tj));  // exactly A for snapped classes
+          const double e_exact = restitution(a, b, A, speed);
+          const double e_binned = A_binned == A ? e_exact : restitution(a, b, A_binned, speed);
+          const double d = std::fabs(e_binned - e_exact);
+          if (d > shift.max_abs_shift) {
+            shift.max_abs_shift = d;
+            shift.impact_speed_m_s = speed;
+            shift.restitution_exact = e_exact;
+            shift.restitution_binned = e_binned;
+          }
         }
       }
     }
@@ -480,10 +633,15 @@ LammpsDeck make_deck(const GranularSystem& s, const RunOptions& o) {
     if (s.base == BaseKind::flat_wall) deck.binning_shifts.push_back(shift_of(i, 0));
   }
   for (const BinningShift& b : deck.binning_shifts) deck.max_binning_shift = std::max(deck.max_binning_shift, b.max_abs_shift);
-  if (viscoelastic && K > 1) {
+  if (snap) {
+    deck.notes.push_back("radii snapped to the centres of " + std::to_string(K) +
+                         " size classes (largest change " + num(100.0 * deck.max_radius_snap) +
+                         " %): eta_n0 is exact for every pair");
+  }
+  if (viscoelastic && polydisperse && !snap) {
     deck.notes.push_back("radii binned into " + std::to_string(K) +
                          " size classes: eta_n0 per class pair uses reference masses; largest restitution shift " +
-                         num(deck.max_binning_shift) + " at " + num(o.reference_impact_speed_m_s) + " m/s");
+                         num(deck.max_binning_shift) + " (CollisionSolver)");
   }
   if (has(s, Effect::cohesion_jkr)) {
     deck.notes.push_back("cohesion_jkr: the timestep is chosen from the Hertz collision (JKR ignored)");

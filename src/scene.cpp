@@ -129,7 +129,55 @@ void validate_material(const SceneMaterial& m, const std::string& pointer, const
   }
 }
 
+void require_in(const std::string& pointer, double value, double lo, double hi, const std::string& range) {
+  if (!(std::isfinite(value) && value >= lo && value <= hi)) {
+    fail_at(pointer, "= " + format_number(value) + " is out of range: must lie in " + range);
+  }
+}
+
+// Ranges and cross-field rules of the /simulation block (docs/scene.md).
+void validate_simulation(const Scene& scene) {
+  const SimulationSpec& s = *scene.simulation;
+  const std::string p = "/simulation";
+  if (s.geometry != "inclined_plane") {
+    fail_at(p + "/geometry", "= \"" + s.geometry + "\" is not supported: must be \"inclined_plane\"");
+  }
+  if (!scene.particle_radius_m) fail_at("/particles/radius", "is required by /simulation");
+  constexpr double kPi = 3.14159265358979323846;
+  if (!(std::isfinite(s.slope_rad) && s.slope_rad >= 0.0 && s.slope_rad < kPi / 2)) {
+    fail_at(p + "/slope", "= " + format_number(s.slope_rad) + " rad is out of range: must lie in [0, 90) deg");
+  }
+  require_in(p + "/particle_count", s.particle_count, 1, 1e7, "[1, 1e7]");
+  require_in(p + "/radius_spread", s.radius_spread, 0.0, 0.5, "[0, 0.5]");
+  if (s.base == SimulationBase::rough) require_positive_at(p + "/base_radius", s.base_radius_m, "m");
+  require_positive_at(p + "/periodic_length", s.periodic_length_m, "m");
+  require_positive_at(p + "/box_height", s.box_height_m, "m");
+  require_positive_at(p + "/duration", s.duration_s, "s");
+  if (!(std::isfinite(s.averaging_from_s) && s.averaging_from_s >= 0.0 && s.averaging_from_s < s.duration_s)) {
+    fail_at(p + "/averaging/from", "= " + format_number(s.averaging_from_s) +
+                                       " s is out of range: must lie in [0, duration = " +
+                                       format_number(s.duration_s) + " s)");
+  }
+  require_positive_at(p + "/averaging/block", s.block_s, "s");
+  if (!(std::isfinite(s.sample_s) && s.sample_s > 0.0 && s.sample_s <= s.block_s)) {
+    fail_at(p + "/averaging/sample", "= " + format_number(s.sample_s) + " s is out of range: must lie in (0, block = " +
+                                         format_number(s.block_s) + " s]");
+  }
+  require_positive_at(p + "/profile/bin", s.profile_bin_m, "m");
+  if (!(std::isfinite(s.profile_top_m) && s.profile_top_m > s.profile_bin_m)) {
+    fail_at(p + "/profile/top", "= " + format_number(s.profile_top_m) + " m is out of range: must exceed bin = " +
+                                    format_number(s.profile_bin_m) + " m");
+  }
+  require_in(p + "/size_classes", s.size_classes, 1, 64, "[1, 64]");
+  require_in(p + "/steps_per_collision", s.steps_per_collision, 5.0, 1e7, "[5, 1e7]");
+  require_positive_at(p + "/reference_impact_speed", s.reference_impact_speed_m_s, "m/s");
+}
+
 }  // namespace
+
+const char* to_string(SimulationBase base) { return base == SimulationBase::rough ? "rough" : "flat"; }
+
+const char* to_string(RadiusBinning binning) { return binning == RadiusBinning::snap ? "snap" : "continuous"; }
 
 bool Scene::has(Effect effect) const {
   return std::find(effects.begin(), effects.end(), effect) != effects.end();
@@ -236,6 +284,7 @@ void Scene::validate() const {
   if (!has(Effect::gravity) && (lab.centrifuge_min != 1.0 || lab.centrifuge_max != 1.0)) {
     fail_at("/lab/centrifuge_factor", "is given but the effect gravity is not listed in /effects");
   }
+  if (simulation) validate_simulation(*this);
   if (lab.time_factor) {
     if (has(Effect::gravity)) {
       fail_at("/lab/time_factor", "cannot be given with the effect gravity: gravity fixes it, "
@@ -330,7 +379,7 @@ class Reader {
     Scene scene;
     const json& root = object(doc, "", {"schema_version", "name", "description", "effects", "gravity",
                                          "particles", "wall", "fluid", "lengths", "impact_speeds",
-                                         "observation_times", "lab"});
+                                         "observation_times", "lab", "simulation"});
     const json& version = required(root, "", "schema_version", "the scene format version, 1");
     if (!version.is_number_integer() || version.get<long long>() != 1) {
       fail("/schema_version", "= " + show(version) + " is not supported: must be the integer 1");
@@ -404,6 +453,7 @@ class Reader {
       }
     }
     if (const json* v = find(root, "lab")) scene.lab = lab(*v);
+    if (const json* v = find(root, "simulation")) scene.simulation = simulation(*v, scene);
 
     scene.validate();
     return scene;
@@ -555,6 +605,119 @@ class Reader {
       m.source = source.empty() ? "given in the scene" : source;
     }
     return m;
+  }
+
+  // An integer in [lo, hi] (hi >= 0); 1000.0 is not an integer here.
+  long long integer(const json& v, const std::string& pointer, long long lo, long long hi) const {
+    if (!v.is_number_integer()) fail(pointer, "expected an integer, got " + type_of(v) + " " + show(v));
+    const bool in_range = v.is_number_unsigned()
+                              ? v.get<unsigned long long>() <= static_cast<unsigned long long>(hi)
+                              : v.get<long long>() >= lo && v.get<long long>() <= hi;
+    if (!in_range) {
+      fail(pointer, "= " + show(v) + " is out of range: must lie in [" + std::to_string(lo) + ", " +
+                        std::to_string(hi) + "]");
+    }
+    return v.get<long long>();
+  }
+
+  // One of `names` (the enum's to_string values); returns the index.
+  std::size_t choice(const json& v, const std::string& pointer, const std::vector<std::string>& names) const {
+    std::string list;
+    for (const std::string& n : names) list += (list.empty() ? "\"" : ", \"") + n + "\"";
+    if (v.is_string()) {
+      for (std::size_t i = 0; i < names.size(); ++i) {
+        if (v.get<std::string>() == names[i]) return i;
+      }
+    }
+    fail(pointer, "= " + show(v) + " is not allowed: must be one of " + list);
+  }
+
+  // The /simulation block. Defaults come from the rest of the scene, so it is read last.
+  SimulationSpec simulation(const json& v, const Scene& scene) const {
+    const std::string p = "/simulation";
+    const json& o = object(v, p, {"geometry", "slope", "particle_count", "radius_spread", "base", "base_radius",
+                                  "periodic_length", "box_height", "duration", "averaging", "profile",
+                                  "size_classes", "radius_binning", "steps_per_collision",
+                                  "reference_impact_speed", "end_criterion", "seed"});
+    SimulationSpec sim;
+    const json& geometry = required(o, p, "geometry", "the kind of system, \"inclined_plane\"");
+    choice(geometry, p + "/geometry", {"inclined_plane"});  // the only kind so far
+    sim.geometry = geometry.get<std::string>();
+    const json& slope = required(o, p, "slope", "the inclination of the plane, e.g. \"15 deg\"");
+    if (!slope.is_string()) {
+      fail(p + "/slope", "= " + show(slope) + ": give the angle with its unit, e.g. \"15 deg\" or \"0.26 rad\"");
+    }
+    sim.slope_rad = non_negative(slope, p + "/slope", Dimension::plane_angle);
+    sim.particle_count = static_cast<int>(
+        integer(required(o, p, "particle_count", "the number of flowing particles"), p + "/particle_count", 1, 10000000));
+    if (const json* x = find(o, "radius_spread")) {
+      sim.radius_spread = non_negative(*x, p + "/radius_spread", Dimension::dimensionless);
+    }
+    if (const json* x = find(o, "base")) {
+      sim.base = choice(*x, p + "/base", {"rough", "flat"}) == 0 ? SimulationBase::rough : SimulationBase::flat;
+    }
+    if (const json* x = find(o, "base_radius")) {
+      if (sim.base != SimulationBase::rough) fail(p + "/base_radius", "is given but /simulation/base is not \"rough\"");
+      sim.base_radius_m = positive(*x, p + "/base_radius", Dimension::length);
+    } else {
+      sim.base_radius_m = scene.particle_radius_m.value_or(0.0);
+    }
+    if (const json* x = find(o, "periodic_length")) {
+      sim.periodic_length_m = positive(*x, p + "/periodic_length", Dimension::length);
+    } else {
+      const auto system = std::find_if(scene.lengths.begin(), scene.lengths.end(),
+                                       [](const NamedLength& l) { return l.name == "system"; });
+      if (system == scene.lengths.end()) {
+        fail(p, "missing \"periodic_length\" (the plane length), and /lengths/system is not given to take it from");
+      }
+      sim.periodic_length_m = system->value_m;
+    }
+    sim.box_height_m = positive(required(o, p, "box_height", "the initial box height, e.g. \"4 m\""),
+                                p + "/box_height", Dimension::length);
+    sim.duration_s = positive(required(o, p, "duration", "the simulated time, e.g. \"30 s\""), p + "/duration",
+                              Dimension::time);
+    const json& averaging = object(required(o, p, "averaging", "{\"from\": \"10 s\"}: when the steady state starts"),
+                                   p + "/averaging", {"from", "block", "sample"});
+    sim.averaging_from_s = non_negative(required(averaging, p + "/averaging", "from", "a time, e.g. \"10 s\""),
+                                        p + "/averaging/from", Dimension::time);
+    const json* block = find(averaging, "block");
+    sim.block_s = block ? positive(*block, p + "/averaging/block", Dimension::time)
+                        : (sim.duration_s - sim.averaging_from_s) / 40.0;
+    const json* sample = find(averaging, "sample");
+    sim.sample_s = sample ? positive(*sample, p + "/averaging/sample", Dimension::time) : sim.block_s / 25.0;
+    sim.profile_bin_m = 2.0 * scene.particle_radius_m.value_or(0.0);
+    sim.profile_top_m = sim.box_height_m;
+    if (const json* x = find(o, "profile")) {
+      const json& profile = object(*x, p + "/profile", {"bin", "top"});
+      if (const json* b = find(profile, "bin")) sim.profile_bin_m = positive(*b, p + "/profile/bin", Dimension::length);
+      if (const json* t = find(profile, "top")) sim.profile_top_m = positive(*t, p + "/profile/top", Dimension::length);
+    }
+    if (const json* x = find(o, "size_classes")) {
+      sim.size_classes = static_cast<int>(integer(*x, p + "/size_classes", 1, 64));
+    }
+    if (const json* x = find(o, "radius_binning")) {
+      sim.radius_binning = choice(*x, p + "/radius_binning", {"snap", "continuous"}) == 0 ? RadiusBinning::snap
+                                                                                           : RadiusBinning::continuous;
+    }
+    if (const json* x = find(o, "steps_per_collision")) {
+      sim.steps_per_collision = positive(*x, p + "/steps_per_collision", Dimension::dimensionless);
+    }
+    if (const json* x = find(o, "reference_impact_speed")) {
+      sim.reference_impact_speed_m_s = positive(*x, p + "/reference_impact_speed", Dimension::speed);
+    } else if (scene.impact_speeds) {
+      sim.reference_impact_speed_m_s = scene.impact_speeds->max_m_s;
+    } else {
+      fail(p, "missing \"reference_impact_speed\" (it sets the timestep), and /impact_speeds is not given to "
+              "take its max from");
+    }
+    if (const json* x = find(o, "end_criterion")) {
+      sim.end_criterion = choice(*x, p + "/end_criterion", {"force", "overlap"}) == 0 ? EndCriterion::force
+                                                                                      : EndCriterion::overlap;
+    }
+    if (const json* x = find(o, "seed")) {
+      sim.seed = static_cast<unsigned long long>(integer(*x, p + "/seed", 0, 1LL << 53));
+    }
+    return sim;
   }
 
   LabLimits lab(const json& v) const {

@@ -16,10 +16,11 @@
 namespace grainscale {
 namespace {
 
-constexpr std::array<Dimension, 9> kDimensions = {
+constexpr std::array<Dimension, 10> kDimensions = {
     Dimension::dimensionless, Dimension::length,         Dimension::time,
     Dimension::speed,         Dimension::acceleration,   Dimension::pressure,
-    Dimension::density,       Dimension::surface_energy, Dimension::dynamic_viscosity};
+    Dimension::density,       Dimension::surface_energy, Dimension::dynamic_viscosity,
+    Dimension::plane_angle};
 
 const char* example_of(Dimension d) {
   switch (d) {
@@ -32,6 +33,7 @@ const char* example_of(Dimension d) {
     case Dimension::density: return "2 g/cm^3";
     case Dimension::surface_energy: return "0.05 J/m^2";
     case Dimension::dynamic_viscosity: return "1 mPa s";
+    case Dimension::plane_angle: return "15 deg";
   }
   return "";
 }
@@ -101,6 +103,13 @@ class UnitSystem {
       if (!si) throw Error(std::string("UDUNITS-2 cannot parse the SI unit ") + si_unit(d));
       si_[static_cast<std::size_t>(d)] = std::move(si);
     }
+    // UDUNITS-2 knows "degree", "arcdeg" and the degree sign, but not the common symbol "deg".
+    if (detail::UtUnit deg(ut_parse(system.get(), "deg", UT_ASCII)); !deg) {
+      detail::UtUnit degree(ut_parse(system.get(), "degree", UT_ASCII));
+      if (!degree || ut_map_symbol_to_unit("deg", UT_ASCII, degree.get()) != UT_SUCCESS) {
+        throw Error("UDUNITS-2: cannot add the symbol deg for degree");
+      }
+    }
     system_ = std::move(system);
   }
 
@@ -122,6 +131,7 @@ const char* to_string(Dimension d) {
     case Dimension::density: return "density";
     case Dimension::surface_energy: return "surface energy";
     case Dimension::dynamic_viscosity: return "dynamic viscosity";
+    case Dimension::plane_angle: return "plane angle";
   }
   return "?";
 }
@@ -137,6 +147,7 @@ const char* si_unit(Dimension d) {
     case Dimension::density: return "kg/m^3";
     case Dimension::surface_energy: return "J/m^2";
     case Dimension::dynamic_viscosity: return "Pa s";
+    case Dimension::plane_angle: return "rad";
   }
   return "?";
 }

@@ -120,6 +120,7 @@ TEST_CASE("viscoelastic eta_n0 = 2 A E_eff / m_eff and the wall modulus compensa
 TEST_CASE("binning into size classes shifts the restitution by a small, reported amount", "[lammps][deck]") {
   GranularSystem s = incline({Effect::hertz, Effect::viscoelastic});
   RunOptions o = short_run();
+  o.radius_binning = RadiusBinning::continuous;
   double previous = 1.0;
   for (int classes : {1, 2, 4, 8}) {
     o.size_classes = classes;
@@ -135,16 +136,115 @@ TEST_CASE("binning into size classes shifts the restitution by a small, reported
   CHECK(previous < 1e-2);
 }
 
+TEST_CASE("snapped radii make every class pair's damping exact", "[lammps][deck]") {
+  // The measurement of issue 8: +-10 % radii in 4 classes shift the restitution by ~0.012 when
+  // the radii stay as drawn; snapped to the class centres the shift must vanish (computed, not set).
+  const GranularSystem s = incline({Effect::hertz, Effect::viscoelastic});
+  RunOptions o = short_run();
+  o.size_classes = 4;
+  o.radius_binning = RadiusBinning::continuous;
+  const LammpsDeck continuous = make_deck(s, o);
+  CHECK(continuous.max_binning_shift > 5e-3);
+  CHECK(continuous.max_radius_snap == 0.0);
+  o.radius_binning = RadiusBinning::snap;
+  const LammpsDeck snapped = make_deck(s, o);
+  REQUIRE(snapped.radius_binning == RadiusBinning::snap);
+  CHECK(snapped.max_binning_shift < 1e-12);
+  // Class width 2 * 0.1 R / 4: a radius moves by at most half of it, 2.5 % of R (<= 2.8 % of itself).
+  CHECK(snapped.max_radius_snap > 0.0);
+  CHECK(snapped.max_radius_snap <= 0.025 / 0.9 + 1e-12);
+  for (std::size_t c = 0; c < snapped.classes.size(); ++c) {
+    const SizeClass& k = snapped.classes[c];
+    CHECK(k.radius_min_m == k.radius_max_m);
+    CHECK(k.radius_min_m == Approx(0.05 * (0.9 + 0.2 * (c + 0.5) / 4)).epsilon(1e-14));
+    CHECK(k.count == continuous.classes[c].count);  // same draws, same classes
+  }
+  // The data file holds only the class radii (diameters) and the base spheres.
+  std::istringstream data(snapped.data.substr(snapped.data.find("Atoms # sphere")));
+  std::string line;
+  std::getline(data, line);
+  int atoms = 0;
+  while (std::getline(data, line) && line.rfind("Velocities", 0) != 0) {
+    if (line.empty()) continue;
+    std::istringstream ls(line);
+    long id = 0;
+    int type = 0;
+    double diameter = 0;
+    ls >> id >> type >> diameter;
+    if (type > 4) continue;  // the base
+    CHECK(diameter == 2.0 * snapped.classes[static_cast<std::size_t>(type - 1)].radius_min_m);
+    ++atoms;
+  }
+  CHECK(atoms == s.fill_count);
+  // Explicit spheres are never snapped.
+  GranularSystem placed = s;
+  placed.spheres = {PlacedSphere{0.2, 0.5, 0.045, 0, 0}, PlacedSphere{0.6, 0.5, 0.055, 0, 0}};
+  CHECK(make_deck(placed, o).radius_binning == RadiusBinning::continuous);
+}
+
+TEST_CASE("scale_system takes its exponents from the similarity engine", "[lammps][deck]") {
+  const GranularSystem s = incline({Effect::gravity, Effect::hertz, Effect::viscoelastic, Effect::coulomb_friction,
+                                    Effect::rolling_friction, Effect::cohesion_jkr});
+  for (double alpha : {1.0 / 16, 16.0}) {
+    const ScaleVariables v = simulation_scale_variables(s, alpha);
+    // Gravity fixes lambda = sqrt(alpha / n), n = 1 (DESIGN.md §3).
+    CHECK(v.time_factor == Approx(std::sqrt(alpha)).epsilon(1e-15));
+    CHECK(v.centrifuge_factor == 1.0);
+    const GranularSystem c = scale_system(s, v, Scaling::correct);
+    // Table II: Y' = alpha Y (nu, rho kept), A' = sqrt(alpha) A, mu and mu_r kept,
+    // gamma'/rho' = (alpha^3 / lambda^2) gamma/rho = alpha^2 gamma/rho.
+    CHECK(c.material.youngs_modulus_pa == Approx(alpha * s.material.youngs_modulus_pa).epsilon(1e-14));
+    CHECK(c.material.poisson_ratio == s.material.poisson_ratio);
+    CHECK(c.material.density_kg_m3 == s.material.density_kg_m3);
+    CHECK(c.material.damping_s == Approx(std::sqrt(alpha) * s.material.damping_s).epsilon(1e-14));
+    CHECK(c.material.friction_coefficient == s.material.friction_coefficient);
+    CHECK(c.material.rolling_friction_coefficient == s.material.rolling_friction_coefficient);
+    CHECK(c.material.surface_energy_j_m2 == Approx(alpha * alpha * s.material.surface_energy_j_m2).epsilon(1e-14));
+    CHECK(c.gravity_m_s2 == s.gravity_m_s2);
+    CHECK(c.mean_radius_m == Approx(alpha * s.mean_radius_m).epsilon(1e-15));
+    CHECK(c.length_m == Approx(alpha * s.length_m).epsilon(1e-15));
+    // Every condition of the engine holds for the scaled material: the same numbers, both ways.
+    const GranularSystem n = scale_system(s, v, Scaling::naive);
+    CHECK(n.material.youngs_modulus_pa == s.material.youngs_modulus_pa);
+    CHECK(n.material.damping_s == s.material.damping_s);
+    CHECK(n.mean_radius_m == c.mean_radius_m);
+  }
+  // Without gravity lambda is free; the engine's default lambda = alpha keeps speeds and K.
+  GranularSystem free = incline({Effect::hertz, Effect::viscoelastic});
+  free.spheres = {PlacedSphere{0.1, 0.2, 0.05, 1.0, -2.0}};
+  const ScaleVariables v = simulation_scale_variables(free, 4.0);
+  CHECK(v.time_factor == 4.0);
+  const GranularSystem c = scale_system(free, v, Scaling::correct);
+  CHECK(c.material.youngs_modulus_pa == Approx(free.material.youngs_modulus_pa).epsilon(1e-14));
+  CHECK(c.material.damping_s == Approx(4.0 * free.material.damping_s).epsilon(1e-14));
+  CHECK(c.spheres[0].vx_m_s == 1.0);
+  CHECK(c.spheres[0].radius_m == 0.2);
+  // Scale variables that break the gravity condition are refused.
+  ScaleVariables wrong = simulation_scale_variables(s, 16.0);
+  wrong.time_factor = 16.0;
+  CHECK_THROWS_WITH(scale_system(s, wrong, Scaling::correct), Catch::Contains("gravity condition"));
+  // Run options follow lambda: times x lambda, lengths x alpha, speeds x alpha / lambda.
+  RunOptions o = short_run();
+  o.binning_check_speeds_m_s = {0.1, 2.0};
+  const RunOptions t = scaled_run_options(o, simulation_scale_variables(s, 16.0));
+  CHECK(t.duration_s == Approx(4.0 * o.duration_s).epsilon(1e-15));
+  CHECK(t.profile_bin_m == Approx(16.0 * o.profile_bin_m).epsilon(1e-15));
+  CHECK(t.reference_impact_speed_m_s == Approx(4.0 * o.reference_impact_speed_m_s).epsilon(1e-15));
+  CHECK(t.binning_check_speeds_m_s[1] == Approx(8.0).epsilon(1e-15));
+}
+
 TEST_CASE("correct scaling keeps the collision timescale ratio; naive does not", "[lammps][deck]") {
   const GranularSystem s = incline({Effect::hertz, Effect::viscoelastic, Effect::gravity});
   const RunOptions o = short_run();
   const LammpsDeck d0 = make_deck(s, o);
   for (double alpha : {1.0 / 16, 16.0}) {
-    const LammpsDeck dc = make_deck(scale_system(s, alpha, Scaling::correct), scaled_run_options(o, alpha));
+    const ScaleVariables v = simulation_scale_variables(s, alpha);
+    const LammpsDeck dc = make_deck(scale_system(s, v, Scaling::correct), scaled_run_options(o, v));
     CHECK(dc.timestep_s == Approx(d0.timestep_s * std::sqrt(alpha)).epsilon(1e-9));
     CHECK(dc.steps == d0.steps);
     CHECK(dc.block_steps == d0.block_steps);
-    const LammpsDeck dn = make_deck(scale_system(s, alpha, Scaling::naive), scaled_run_options(o, alpha));
+    CHECK(dc.max_binning_shift == Approx(d0.max_binning_shift).margin(1e-12));  // beta is invariant
+    const LammpsDeck dn = make_deck(scale_system(s, v, Scaling::naive), scaled_run_options(o, v));
     // Naive: tau0 ~ R g^(-1/5) scales by alpha^0.9 (and beta by alpha^-0.9), not by alpha^0.5.
     const double ratio = dn.shortest_collision_s / d0.shortest_collision_s;
     CHECK(std::fabs(std::log(ratio / std::sqrt(alpha))) > 0.3 * std::fabs(std::log(std::sqrt(alpha))));
@@ -166,4 +266,86 @@ TEST_CASE("profile comparison: identical profiles agree, shifted ones do not", "
   CHECK(c.rms_difference == Approx(0.1));
   CHECK(c.rms_error == Approx(0.01 * std::sqrt(2.0)));
   CHECK(c.chi2_per_bin == Approx(50.0));
+}
+
+namespace {
+
+const char* kSimulationScene = R"({"schema_version": 1, "name": "plane",
+  "effects": ["gravity", "hertz", "viscoelastic", "coulomb_friction"],
+  "gravity": {"acceleration": "9.81 m/s^2"},
+  "particles": {"material": {"name": "grain", "youngs_modulus": "7.28 GPa", "poisson_ratio": 0.3,
+                             "density": "2 g/cm^3", "damping": "20 us", "friction": 0.1},
+                "radius": "5 cm"},
+  "lengths": {"system": "2 m"},
+  "impact_speeds": {"min": "0.5 m/s", "max": "2 m/s"},
+  "lab": {"alpha": 16},
+  "simulation": {"geometry": "inclined_plane", "slope": "30 deg", "particle_count": 40,
+                 "radius_spread": 0.1, "box_height": "1 m", "duration": "2 s",
+                 "averaging": {"from": "1 s"}}})";
+
+Scene scene_with(const std::string& text) { return parse_scene(text, shipped_material_resolver(), "t.json"); }
+
+}  // namespace
+
+TEST_CASE("lammps_setup maps a scene's /simulation block onto the LAMMPS layer", "[lammps][deck][scene]") {
+  const LammpsSetup setup = lammps_setup(scene_with(kSimulationScene));
+  const GranularSystem& s = setup.system;
+  CHECK(s.effects == EffectSet{Effect::gravity, Effect::hertz, Effect::viscoelastic, Effect::coulomb_friction});
+  CHECK(s.material.youngs_modulus_pa == Approx(7.28e9).epsilon(1e-15));
+  CHECK(s.material.density_kg_m3 == Approx(2000).epsilon(1e-15));
+  CHECK(s.material.damping_s == Approx(2e-5).epsilon(1e-15));
+  CHECK(s.material.friction_coefficient == 0.1);
+  // x down the slope: G (sin 30 deg, -cos 30 deg).
+  CHECK(s.gravity_m_s2[0] == Approx(9.81 * 0.5).epsilon(1e-14));
+  CHECK(s.gravity_m_s2[1] == Approx(-9.81 * std::sqrt(3.0) / 2).epsilon(1e-14));
+  CHECK(s.length_m == 2.0);  // /lengths/system
+  CHECK(s.periodic_x);
+  CHECK(s.height_m == 1.0);
+  CHECK(s.base == BaseKind::rough);
+  CHECK(s.base_radius_m == Approx(0.05).epsilon(1e-15));  // default: the particle radius
+  CHECK(s.fill_count == 40);
+  CHECK(s.mean_radius_m == Approx(0.05).epsilon(1e-15));
+  CHECK(s.radius_spread == 0.1);
+  const RunOptions& o = setup.run;
+  CHECK(o.duration_s == 2.0);
+  CHECK(o.steady_from_s == 1.0);
+  CHECK(o.block_s == Approx(1.0 / 40).epsilon(1e-15));  // default: the window / 40
+  CHECK(o.sample_s == Approx(1.0 / 1000).epsilon(1e-15));  // default: block / 25
+  CHECK(o.profile_bin_m == Approx(0.1).epsilon(1e-15));  // default: the diameter
+  CHECK(o.profile_top_m == 1.0);  // default: box_height
+  CHECK(o.size_classes == 16);
+  CHECK(o.radius_binning == RadiusBinning::snap);
+  CHECK(o.criterion == EndCriterion::force);
+  CHECK(o.reference_impact_speed_m_s == 2.0);  // default: /impact_speeds/max
+  REQUIRE(o.binning_check_speeds_m_s.size() == 3);
+  CHECK(o.binning_check_speeds_m_s[1] == Approx(1.0).epsilon(1e-15));
+  const LammpsDeck d = make_deck(s, o);
+  CHECK(d.classes.size() == 16);
+  CHECK(d.max_binning_shift < 1e-12);
+}
+
+TEST_CASE("lammps_setup refuses what the simulator cannot express, naming the JSON pointer", "[lammps][deck][scene]") {
+  std::string text = kSimulationScene;
+  auto message = [](const std::string& t) {
+    try {
+      lammps_setup(scene_with(t));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  std::string no_sim = text.substr(0, text.find(",\n  \"simulation\"")) + "}";
+  CHECK_THAT(message(no_sim), Catch::Contains("/simulation: missing"));
+  std::string drag = text;
+  drag.replace(drag.find("\"coulomb_friction\"]"), 19, "\"coulomb_friction\", \"stokes_drag\"]");
+  drag.replace(drag.find("\"lab\""), 5, "\"fluid\": {\"viscosity\": \"1 mPa s\"}, \"lab\"");
+  CHECK_THAT(message(drag), Catch::Contains("/effects/4") && Catch::Contains("stokes_drag"));
+  std::string wall = text;
+  wall.replace(wall.find("\"lengths\""), 9,
+               "\"wall\": {\"material\": {\"name\": \"w\", \"youngs_modulus\": \"200 GPa\", \"poisson_ratio\": 0.3, "
+               "\"density\": \"8 g/cm^3\", \"damping\": \"20 us\", \"friction\": 0.1}}, \"lengths\"");
+  CHECK_THAT(message(wall), Catch::StartsWith("/wall: ") && Catch::Contains("rough base"));
+  std::string flat_wall = wall;
+  flat_wall.replace(flat_wall.find("\"particle_count\""), 16, "\"base\": \"flat\", \"particle_count\"");
+  CHECK_THAT(message(flat_wall), Catch::StartsWith("/wall/material: ") && Catch::Contains("particle material"));
 }

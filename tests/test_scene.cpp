@@ -112,3 +112,95 @@ TEST_CASE("errors name the JSON pointer, the value and what is allowed") {
     "particles": {"material": "steel", "radius": "1 cm"}, "lengths": {"box": [1]}})"),
              Catch::Contains("/lengths/box"));
 }
+
+namespace {
+
+// A scene with a /simulation block; `simulation` is the block's inner keys.
+std::string with_simulation(const std::string& simulation) {
+  return R"({"schema_version": 1, "effects": ["gravity", "hertz"], "gravity": {"acceleration": "9.81 m/s^2"},
+    "particles": {"material": "steel", "radius": "5 cm"}, "lengths": {"system": "10 m"},
+    "impact_speeds": {"min": "0.1 m/s", "max": "2 m/s"}, "lab": {"alpha": 16},
+    "simulation": {)" + simulation + "}}";
+}
+
+const char* kSimulationKeys = R"("geometry": "inclined_plane", "slope": "15 deg", "particle_count": 1000,
+    "box_height": "4 m", "duration": "30 s", "averaging": {"from": "10 s"})";
+
+}  // namespace
+
+TEST_CASE("the /simulation block: units, defaults from the rest of the scene") {
+  const Scene s = parse_scene(with_simulation(kSimulationKeys), shipped_material_resolver(), "test.json");
+  REQUIRE(s.simulation);
+  const SimulationSpec& sim = *s.simulation;
+  CHECK(sim.geometry == "inclined_plane");
+  CHECK(sim.slope_rad == Approx(15 * 3.14159265358979323846 / 180).epsilon(1e-15));
+  CHECK(sim.particle_count == 1000);
+  CHECK(sim.radius_spread == 0.0);
+  CHECK(sim.base == SimulationBase::rough);
+  CHECK(sim.base_radius_m == Approx(0.05).epsilon(1e-15));
+  CHECK(sim.periodic_length_m == 10.0);
+  CHECK(sim.box_height_m == 4.0);
+  CHECK(sim.duration_s == 30.0);
+  CHECK(sim.averaging_from_s == 10.0);
+  CHECK(sim.block_s == Approx(0.5).epsilon(1e-15));
+  CHECK(sim.sample_s == Approx(0.02).epsilon(1e-15));
+  CHECK(sim.profile_bin_m == Approx(0.1).epsilon(1e-15));
+  CHECK(sim.profile_top_m == 4.0);
+  CHECK(sim.size_classes == 16);
+  CHECK(sim.radius_binning == RadiusBinning::snap);
+  CHECK(sim.steps_per_collision == 40.0);
+  CHECK(sim.reference_impact_speed_m_s == 2.0);
+  CHECK(sim.end_criterion == EndCriterion::force);
+  CHECK(sim.seed == 1);
+  // Explicit values win; the radian works too.
+  const Scene t = parse_scene(with_simulation(R"("geometry": "inclined_plane", "slope": "0.25 rad",
+      "particle_count": 10, "radius_spread": 0.1, "base": "flat", "periodic_length": "3 m", "box_height": "1 m",
+      "duration": "5 s", "averaging": {"from": "1 s", "block": "0.2 s", "sample": "0.01 s"},
+      "profile": {"bin": "5 cm", "top": "0.5 m"}, "size_classes": 4, "radius_binning": "continuous",
+      "steps_per_collision": 25, "reference_impact_speed": "1 m/s", "end_criterion": "overlap", "seed": 7)"),
+                              shipped_material_resolver(), "test.json");
+  const SimulationSpec& u = *t.simulation;
+  CHECK(u.slope_rad == 0.25);
+  CHECK(u.base == SimulationBase::flat);
+  CHECK(u.periodic_length_m == 3.0);
+  CHECK(u.block_s == Approx(0.2).epsilon(1e-15));
+  CHECK(u.profile_bin_m == Approx(0.05).epsilon(1e-15));
+  CHECK(u.size_classes == 4);
+  CHECK(u.radius_binning == RadiusBinning::continuous);
+  CHECK(u.reference_impact_speed_m_s == 1.0);
+  CHECK(u.end_criterion == EndCriterion::overlap);
+  CHECK(u.seed == 7);
+  // A scene without the block has none.
+  CHECK_FALSE(parse_scene(kMinimal, shipped_material_resolver()).simulation);
+}
+
+TEST_CASE("/simulation errors name the JSON pointer") {
+  const std::string keys = kSimulationKeys;
+  CHECK_THAT(message_of(with_simulation(keys + R"(, "partcle_count": 3)")),
+             Catch::Contains("test.json: /simulation/partcle_count: unknown key"));
+  std::string bare = keys;
+  bare.replace(bare.find("\"15 deg\""), 8, "15");
+  CHECK_THAT(message_of(with_simulation(bare)), Catch::Contains("/simulation/slope") && Catch::Contains("15 deg"));
+  std::string metres = keys;
+  metres.replace(metres.find("\"15 deg\""), 8, "\"15 m\"");
+  CHECK_THAT(message_of(with_simulation(metres)), Catch::Contains("/simulation/slope") && Catch::Contains("wrong dimension"));
+  std::string steep = keys;
+  steep.replace(steep.find("\"15 deg\""), 8, "\"90 deg\"");
+  CHECK_THAT(message_of(with_simulation(steep)), Catch::Contains("/simulation/slope") && Catch::Contains("[0, 90)"));
+  std::string late = keys;
+  late.replace(late.find("\"10 s\""), 6, "\"30 s\"");
+  CHECK_THAT(message_of(with_simulation(late)), Catch::Contains("/simulation/averaging/from") && Catch::Contains("duration"));
+  std::string fractional = keys;
+  fractional.replace(fractional.find("1000"), 4, "10.5");
+  CHECK_THAT(message_of(with_simulation(fractional)), Catch::Contains("/simulation/particle_count") && Catch::Contains("integer"));
+  CHECK_THAT(message_of(with_simulation(keys + R"(, "base": "bumpy")")),
+             Catch::Contains("/simulation/base") && Catch::Contains("\"rough\", \"flat\""));
+  CHECK_THAT(message_of(with_simulation(keys + R"(, "base": "flat", "base_radius": "1 cm")")),
+             Catch::Contains("/simulation/base_radius"));
+  CHECK_THAT(message_of(with_simulation(keys + R"(, "size_classes": 65)")),
+             Catch::Contains("/simulation/size_classes") && Catch::Contains("[1, 64]"));
+  CHECK_THAT(message_of(with_simulation(keys + R"(, "radius_binning": "round")")),
+             Catch::Contains("/simulation/radius_binning"));
+  std::string no_geometry = keys.substr(keys.find("\"slope\""));
+  CHECK_THAT(message_of(with_simulation(no_geometry)), Catch::Contains("/simulation") && Catch::Contains("geometry"));
+}

@@ -24,6 +24,16 @@ TEST_CASE("quantities convert to SI") {
   CHECK(parse_quantity("  0.3 ", Dimension::dimensionless) == 0.3);
 }
 
+TEST_CASE("plane angles: deg (added to UDUNITS-2), degree, rad") {
+  const double deg = 3.14159265358979323846 / 180;  // exact definition of the degree
+  CHECK(parse_quantity("15 deg", Dimension::plane_angle) == Approx(15 * deg).epsilon(1e-15));
+  CHECK(parse_quantity("15 degree", Dimension::plane_angle) == Approx(15 * deg).epsilon(1e-15));
+  CHECK(parse_quantity("15 \u00b0", Dimension::plane_angle) == Approx(15 * deg).epsilon(1e-15));
+  CHECK(parse_quantity("0.25 rad", Dimension::plane_angle) == 0.25);
+  CHECK_THROWS_WITH(parse_quantity("15 m", Dimension::plane_angle), Catch::Contains("wrong dimension"));
+  CHECK_THROWS_WITH(parse_quantity("15", Dimension::plane_angle), Catch::Contains("no unit"));
+}
+
 TEST_CASE("the dimension is checked and messages say what was expected") {
   try {
     parse_quantity("5 kg", Dimension::length);

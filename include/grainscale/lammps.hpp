@@ -2,9 +2,10 @@
 // translated into a LAMMPS input deck (pair_style granular, GRANULAR package of LAMMPS
 // 29Sep2021 = Debian's 20220106) that contains ONLY the listed effects, then run with `lmp`.
 //
-// The seam to the scene module: `GranularSystem` is a small explicit struct. A Scene maps onto it
-// field by field (effects, material, radius distribution, gravity, box, base); `scale_system()`
-// applies alpha with correct or naive scaling. Nothing here reads scene files.
+// The seam to the scene module: `GranularSystem` is a small explicit struct; `lammps_setup()`
+// maps a Scene with a /simulation block (docs/scene.md) onto it and onto `RunOptions`.
+// `scale_system()` applies the scale variables with correct or naive scaling; the exponents come
+// from the similarity engine (similarity.hpp, effects.hpp), not from this module.
 //
 // Contact mapping (DESIGN.md §2; LAMMPS pair_granular semantics, checked against
 // tests/test_lammps.cpp, which runs the decks):
@@ -23,6 +24,8 @@
 
 #include "grainscale/collision.hpp"
 #include "grainscale/effects.hpp"
+#include "grainscale/scene.hpp"
+#include "grainscale/similarity.hpp"
 
 namespace grainscale {
 
@@ -87,14 +90,22 @@ struct GranularSystem {
 };
 
 enum class Scaling {
-  correct,  ///< lengths x alpha, Y x alpha (K x alpha), A x sqrt(alpha), mu same (Table II)
+  correct,  ///< every listed effect's similarity condition met (DESIGN.md §3; Table II with gravity)
   naive,    ///< lengths x alpha only; the material stays the same
 };
 const char* to_string(Scaling scaling);
 
-/// The system scaled by alpha under unchanged gravity (time unit sqrt(alpha), DESIGN.md §1/§3).
-/// Velocities scale by sqrt(alpha) in both modes. The exponents are those of DESIGN.md §3 for the
-/// effects with gravity, n = 1; they should come from similarity.hpp once that module is merged.
+/// The scale variables of a simulation at length factor alpha, chosen by the similarity engine
+/// (choose_scale_variables) for the system's effects with no centrifuge: with `gravity`
+/// lambda = sqrt(alpha), without it lambda = alpha (the engine's default for a free lambda).
+ScaleVariables simulation_scale_variables(const GranularSystem& system, double alpha);
+
+/// The system under the scale variables: lengths x alpha, velocities x alpha/lambda, lab gravity
+/// n G; with `correct` the material is the similarity engine's ideal scaled material (every
+/// condition of similarity_conditions() met with the original nu and rho). Throws InputError when
+/// the variables break the gravity condition (n G != (alpha/lambda^2) G).
+GranularSystem scale_system(const GranularSystem& system, const ScaleVariables& variables, Scaling scaling);
+/// Same, with simulation_scale_variables(system, alpha).
 GranularSystem scale_system(const GranularSystem& system, double alpha, Scaling scaling);
 
 /// How the deck runs and what it records. Times and lengths are in the system's own units;
@@ -105,7 +116,13 @@ struct RunOptions {
   double steps_per_collision = 40.0;        ///< timestep = shortest collision duration / this, >= 5
   double reference_impact_speed_m_s = 1.0;  ///< impact speed that sets the collision duration, > 0
   EndCriterion criterion = EndCriterion::force;
-  int size_classes = 4;                     ///< atom types for the radius distribution, in [1, 64]
+  int size_classes = 16;                    ///< atom types for the radius distribution, in [1, 64]
+  /// snap: random-fill radii move to their class centre, so every class pair's eta_n0 is exact
+  /// (the distribution is `size_classes` equally spaced radii); continuous: radii stay as drawn
+  /// and eta_n0 is exact only at the class reference masses. Explicit `spheres` are never snapped.
+  RadiusBinning radius_binning = RadiusBinning::snap;
+  /// Impact speeds at which the binning's restitution shift is computed (empty: the reference).
+  std::vector<double> binning_check_speeds_m_s;
   double profile_bin_m = 0.1;               ///< bin width of the density profile along y, > 0
   double profile_top_m = 2.0;               ///< bins cover y in [0, profile_top)
   double block_s = 0.1;                     ///< one block average per block_s (fix ave/chunk Nfreq)
@@ -115,13 +132,26 @@ struct RunOptions {
   void validate() const;
 };
 
-/// Run options of the system scaled by alpha: times x sqrt(alpha), lengths x alpha, speeds x sqrt(alpha).
-RunOptions scaled_run_options(const RunOptions& options, double alpha);
+/// Run options of the scaled system: times x lambda, lengths x alpha, speeds x alpha/lambda.
+RunOptions scaled_run_options(const RunOptions& options, const ScaleVariables& variables);
+
+/// What `grainscale simulate` runs for a scene: the original system and its run options.
+struct LammpsSetup {
+  GranularSystem system;
+  RunOptions run;
+};
+
+/// Maps a scene with a /simulation block onto the LAMMPS layer (docs/scene.md, docs/simulate.md):
+/// inclined plane along x with gravity (G sin theta, -G cos theta), the particle material, radii
+/// uniform in R (1 +- spread), the base, and the binning checked at the scene's impact speeds
+/// (min, geometric mean, max). Throws InputError naming the JSON pointer when the scene has no
+/// /simulation block, lists an effect LAMMPS cannot express here, or has a /wall the base is not.
+LammpsSetup lammps_setup(const Scene& scene);
 
 /// One size class = one LAMMPS atom type.
 struct SizeClass {
   int type = 0;
-  double radius_min_m = 0.0, radius_max_m = 0.0;
+  double radius_min_m = 0.0, radius_max_m = 0.0;  ///< equal when the radii are snapped to the centre
   double reference_mass_kg = 0.0;  ///< sqrt(m_min m_max): the mass its pair coefficients assume
   int count = 0;
 };
@@ -130,6 +160,7 @@ struct SizeClass {
 /// CollisionSolver at the reference impact speed): the worst pair of radii inside the two classes.
 struct BinningShift {
   int type_i = 0, type_j = 0;      ///< type_j = 0 for the flat wall; the base type for the rough base
+  double impact_speed_m_s = 0.0;   ///< where the worst shift occurs
   double restitution_exact = 0.0;  ///< of the worst pair, with its true A
   double restitution_binned = 0.0; ///< of the same pair with the class pair's eta_n0
   double max_abs_shift = 0.0;
@@ -146,7 +177,9 @@ struct LammpsDeck {
   int flowing_count = 0, base_count = 0;
   std::vector<SizeClass> classes;
   std::vector<BinningShift> binning_shifts;
-  double max_binning_shift = 0.0;
+  double max_binning_shift = 0.0;  ///< over all class pairs and binning check speeds
+  RadiusBinning radius_binning = RadiusBinning::snap;  ///< as applied (continuous for explicit spheres)
+  double max_radius_snap = 0.0;    ///< largest |snapped - drawn| / drawn radius (0 unless snapped)
   std::vector<std::string> notes;  ///< approximations the deck makes, for the report
 };
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "grainscale/collision.hpp"
 #include "grainscale/contact.hpp"
 #include "grainscale/materials.hpp"
 #include "grainscale/effects.hpp"
@@ -73,6 +74,45 @@ struct LabLimits {
   std::optional<double> time_factor;            ///< lambda, only when it is free (no gravity)
 };
 
+/// What the particles of a simulated inclined plane rest on.
+enum class SimulationBase {
+  rough,  ///< a row of touching, frozen spheres of the particle material (the paper's rough base)
+  flat,   ///< a flat wall of the particle material
+};
+const char* to_string(SimulationBase base);
+
+/// How polydisperse radii become LAMMPS atom types (one per size class; lammps.hpp).
+enum class RadiusBinning {
+  snap,        ///< every radius is moved to its class centre: each class pair's damping is exact
+  continuous,  ///< radii stay as drawn; the class pair's damping is right only at its reference mass
+};
+const char* to_string(RadiusBinning binning);
+
+/// The /simulation block: what only `grainscale simulate` needs (docs/scene.md). Defaults are
+/// filled in by the parser, so every field holds the value the simulation uses.
+struct SimulationSpec {
+  std::string geometry = "inclined_plane";  ///< the only kind so far
+  double slope_rad = 0.0;                   ///< inclination of the plane, in [0, pi/2)
+  int particle_count = 0;
+  double radius_spread = 0.0;  ///< radii uniform in R (1 +- spread), spread in [0, 0.5]
+  SimulationBase base = SimulationBase::rough;
+  double base_radius_m = 0.0;      ///< rough base sphere radius (default: the particle radius)
+  double periodic_length_m = 0.0;  ///< plane length, periodic (default: /lengths/system)
+  double box_height_m = 0.0;       ///< initial box extent normal to the plane
+  double duration_s = 0.0;
+  double averaging_from_s = 0.0;   ///< profiles averaged over [from, duration)
+  double block_s = 0.0;            ///< one block average per block (default (duration - from) / 40)
+  double sample_s = 0.0;           ///< one sample per sample inside a block (default block / 25)
+  double profile_bin_m = 0.0;      ///< density-profile bin width (default: the particle diameter)
+  double profile_top_m = 0.0;      ///< bins cover [0, top) above the base (default: box_height)
+  int size_classes = 16;
+  RadiusBinning radius_binning = RadiusBinning::snap;
+  double steps_per_collision = 40.0;
+  double reference_impact_speed_m_s = 0.0;  ///< sets the timestep (default: /impact_speeds/max)
+  EndCriterion end_criterion = EndCriterion::force;
+  unsigned long long seed = 1;
+};
+
 struct Scene {
   int schema_version = 1;
   std::string name;
@@ -90,6 +130,7 @@ struct Scene {
   std::optional<SpeedRange> impact_speeds;  ///< required in scene files with viscoelastic
   std::vector<double> observation_times_s;
   LabLimits lab;
+  std::optional<SimulationSpec> simulation;  ///< only `grainscale simulate` reads it
 
   bool has(Effect effect) const;
   /// Checks the cross-field rules (an effect's parameters present, the effects it needs listed,

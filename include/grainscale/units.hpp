@@ -20,16 +20,19 @@ enum class Dimension {
   density,            ///< kg/m^3
   surface_energy,     ///< J/m^2
   dynamic_viscosity,  ///< Pa s
+  plane_angle,        ///< rad ("15 deg", "0.26 rad"; UDUNITS-2 counts the radian as dimensionless)
 };
 
 /// "length", "time", ... (for messages).
 const char* to_string(Dimension dimension);
-/// The SI unit the value is returned in: "m", "s", "m/s", "m/s^2", "Pa", "kg/m^3", "J/m^2", "Pa s", "1".
+/// The SI unit the value is returned in: "m", "s", "m/s", "m/s^2", "Pa", "kg/m^3", "J/m^2", "Pa s",
+/// "rad", "1".
 const char* si_unit(Dimension dimension);
 
 /// Parses "<number> <unit>" (the unit in UDUNITS-2 syntax, UTF-8, e.g. "6.25 mm", "2 g/cm^3",
-/// "9.81 m/s^2", "20 us") and returns the value in the SI unit of `expected`. A bare number is
-/// accepted only for `Dimension::dimensionless`. Throws InputError naming the text, the expected
+/// "9.81 m/s^2", "20 us", "15 deg"; "deg" is added to UDUNITS-2's names of the degree) and returns
+/// the value in the SI unit of `expected`. A bare number is accepted only for
+/// `Dimension::dimensionless`. Throws InputError naming the text, the expected
 /// dimension and its SI unit when the text is malformed, the number is not finite, the unit is
 /// unknown or has another dimension. Throws grainscale::Error when the unit database cannot be
 /// read. Thread-safe (UDUNITS-2 is not; calls are serialised).
