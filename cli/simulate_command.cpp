@@ -277,15 +277,21 @@ void run_simulate(const SimulateArgs& a) {
       doc["export_dir"] = root;
       doc["decks"] = nlohmann::json::array();
       for (const CaseResult& r : results) {
-        doc["decks"].push_back({{"case", r.spec.label}, {"dir", r.spec.dir}, {"timestep_s", r.deck.timestep_s},
-                                {"steps", r.deck.steps}});
+        doc["decks"].push_back({{"case", r.spec.label},
+                                {"dir", r.spec.dir},
+                                {"timestep_s", r.deck.timestep_s},
+                                {"steps", r.deck.steps},
+                                {"size_classes", r.deck.classes.size()},
+                                {"radius_binning", to_string(r.deck.radius_binning)},
+                                {"max_radius_snap", r.deck.max_radius_snap},
+                                {"binning_restitution_shift", r.deck.max_binning_shift}});
       }
       print_json(doc);
     } else {
       std::cout << "Exported " << results.size() << " LAMMPS decks to " << root << " (run_all.sh runs them):\n";
       for (const CaseResult& r : results) {
         std::cout << "  " << r.spec.dir << "  (" << r.deck.steps << " steps of " << short_number(r.deck.timestep_s)
-                  << " s)\n";
+                  << " s)\n    binning: " << binning_summary(r.deck) << "\n";
       }
     }
     return;

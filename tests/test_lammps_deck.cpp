@@ -233,7 +233,7 @@ TEST_CASE("scale_system takes its exponents from the similarity engine", "[lammp
   CHECK(t.binning_check_speeds_m_s[1] == Approx(8.0).epsilon(1e-15));
 }
 
-TEST_CASE("correct scaling keeps the collision timescale ratio; naive does not", "[lammps][deck]") {
+TEST_CASE("correct scaling keeps the collision timescale ratio, naive does not", "[lammps][deck]") {
   const GranularSystem s = incline({Effect::hertz, Effect::viscoelastic, Effect::gravity});
   const RunOptions o = short_run();
   const LammpsDeck d0 = make_deck(s, o);

@@ -123,7 +123,7 @@ TEST_CASE("every shipped row is valid, sourced and plausible for its category") 
   }
 }
 
-TEST_CASE("lookup by name or alias ignores case; unknown names get suggestions") {
+TEST_CASE("lookup by name or alias ignores case, unknown names get suggestions") {
   const MaterialDatabase db;
   CHECK(db.find("STEEL")->name == "steel");
   CHECK(db.find("PlExIgLaSs")->name == "plexiglass");

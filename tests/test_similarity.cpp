@@ -151,7 +151,7 @@ TEST_CASE("effects decide the conditions") {
   }
 }
 
-TEST_CASE("without gravity lambda is free; with it lambda = sqrt(alpha / n)") {
+TEST_CASE("without gravity lambda is free, with it lambda = sqrt(alpha / n)") {
   const Scene gas = load_example("granular_gas_no_gravity.json");
   const SimilarityReport r = analyse(gas);
   CHECK(r.scale.time_factor.status == VariableStatus::free);

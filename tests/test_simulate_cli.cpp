@@ -74,6 +74,31 @@ TEST_CASE("simulate --export writes the decks and stops", "[simulate][cli]") {
     CHECK(in.good());
   }
   CHECK(std::ifstream(dir + "/decks/run_all.sh").good());
+  // The binning is stated for every deck: 16 classes, snapped, so no restitution shift (issue 8).
+  for (const auto& deck : doc["decks"]) {
+    CHECK(deck["size_classes"] == 16);
+    CHECK(deck["radius_binning"] == "snap");
+    CHECK(deck["binning_restitution_shift"].get<double>() < 1e-12);
+    // Half a class width of R (1 +- 0.1) in 16 classes, relative to the smallest radius.
+    CHECK(deck["max_radius_snap"].get<double>() <= 0.1 / 16 / 0.9 + 1e-12);
+  }
+}
+
+TEST_CASE("simulate reads the scene schema: errors name the file and the JSON pointer", "[simulate][cli]") {
+  const std::string dir = grainscale::test::fresh_directory("simulate_schema");
+  Run r = cli("simulate '" + std::string(GRAINSCALE_EXAMPLES_DIR) + "/steel_spheres.json' --export '" + dir + "/d'",
+              dir);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("steel_spheres.json: /simulation: missing"));
+  {
+    std::ifstream in(kScene);
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    text.replace(text.find("\"particle_count\""), 16, "\"particles_count\"");
+    std::ofstream(dir + "/typo.json") << text;
+  }
+  r = cli("simulate '" + dir + "/typo.json' --export '" + dir + "/d'", dir);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("typo.json: /simulation/particles_count: unknown key"));
 }
 
 // ~1-2 minutes on one core: 100 particles, 3 runs. The thresholds are the comparison's own
