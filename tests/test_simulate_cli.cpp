@@ -101,8 +101,9 @@ TEST_CASE("simulate reads the scene schema: errors name the file and the JSON po
   CHECK_THAT(r.err, Catch::Contains("typo.json: /simulation/particles_count: unknown key"));
 }
 
-// ~1-2 minutes on one core: 100 particles, 3 runs. The thresholds are the comparison's own
-// (chi2 per bin <= 2 against the block-average errors).
+// ~2 minutes on one loaded core: 100 particles, 3 runs of 45 s (a 40 s averaging window; with
+// 20 s the correct case's chi2/bin scattered over 0.6-3.2 between seeds, docs/simulate.md). The
+// thresholds are the comparison's own (chi2 per bin <= 2 against the block-average errors).
 TEST_CASE("simulate: correct alpha = 16 collapses onto the original, naive alpha = 16 does not",
           "[simulate][lammps][cli]") {
   REQUIRE(!grainscale::find_executable("lmp").empty());

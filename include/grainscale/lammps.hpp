@@ -152,12 +152,13 @@ LammpsSetup lammps_setup(const Scene& scene);
 struct SizeClass {
   int type = 0;
   double radius_min_m = 0.0, radius_max_m = 0.0;  ///< equal when the radii are snapped to the centre
-  double reference_mass_kg = 0.0;  ///< sqrt(m_min m_max): the mass its pair coefficients assume
+  double reference_mass_kg = 0.0;  ///< sqrt(m_min m_max) (snapped: the mass): what its pair coefficients assume
   int count = 0;
 };
 
 /// How binning radii into classes shifts the restitution of a class pair (grainscale's own
-/// CollisionSolver at the reference impact speed): the worst pair of radii inside the two classes.
+/// CollisionSolver at RunOptions::binning_check_speeds_m_s): the worst pair of radii inside the two
+/// classes, at the worst of those speeds.
 struct BinningShift {
   int type_i = 0, type_j = 0;      ///< type_j = 0 for the flat wall; the base type for the rough base
   double impact_speed_m_s = 0.0;   ///< where the worst shift occurs
