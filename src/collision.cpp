@@ -329,8 +329,20 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
   double sigma = 0.0;
   double max_overlap = 0.0, peak_force = 0.0;
   r.termination = Termination::solver_failure;
+  // max_steps bounds the whole collision: every CVode call (one per root, restart or trajectory
+  // sample) may only take what is left of it.
+  auto steps_taken = [&] {
+    long v = 0;
+    CVodeGetNumSteps(it->mem.get(), &v);
+    return st.steps + v;
+  };
   for (;;) {
-    const int flag = CVode(it->mem.get(), horizon, it->y.get(), &sigma, mode);
+    const long steps_left = options.max_steps - steps_taken();
+    int flag = CV_TOO_MUCH_WORK;
+    if (steps_left > 0) {
+      check_flag(CVodeSetMaxNumSteps(it->mem.get(), steps_left), "CVodeSetMaxNumSteps");
+      flag = CVode(it->mem.get(), horizon, it->y.get(), &sigma, mode);
+    }
     if (flag == CV_ROOT_RETURN) {
       int found[kRoots] = {0, 0, 0, 0};
       CVodeGetRootInfo(it->mem.get(), found);

@@ -20,6 +20,15 @@ void require_positive_finite(const std::string& field, double value, const char*
   }
 }
 
+// A derived quantity that left double range (overflow to inf, underflow to 0, or NaN) means the
+// inputs together are outside what the model can represent; say which inputs and which quantity.
+void require_representable(double value, const std::string& quantity, const std::string& inputs) {
+  if (!(std::isfinite(value) && value > 0.0)) {
+    throw InputError(inputs + " give " + quantity + " = " + format_number(value) +
+                     ", outside the range of double precision: the parameters are too extreme to combine");
+  }
+}
+
 // Compliance (1 - nu^2)/Y [1/Pa] of one body; its share of 1/E_eff.
 double compliance(const ElasticMaterial& m) {
   return (1.0 - m.poisson_ratio * m.poisson_ratio) / m.youngs_modulus_pa;
@@ -70,6 +79,11 @@ Body Body::sphere(const ElasticMaterial& material, double radius_m) {
   b.material = material;
   b.radius_m = radius_m;
   b.mass_kg = 4.0 / 3.0 * kPi * radius_m * radius_m * radius_m * material.density_kg_m3;
+  if (std::isfinite(material.density_kg_m3) && material.density_kg_m3 > 0.0) {
+    require_representable(b.mass_kg, "the mass",
+                          "radius = " + format_number(radius_m) + " m and density = " +
+                              format_number(material.density_kg_m3) + " kg/m^3");
+  }
   return b;
 }
 
@@ -117,6 +131,12 @@ ContactPair make_contact(const Body& a, const Body& b, std::optional<double> pai
   const double ca = compliance(a.material), cb = compliance(b.material);
   p.effective_modulus_pa = 1.0 / (ca + cb);
   p.kappa_n_m1_5 = 4.0 / 3.0 * p.effective_modulus_pa * std::sqrt(p.effective_radius_m);  // Eq. 2
+  const std::string inputs = "the two bodies' radii, densities and moduli";
+  require_representable(p.effective_radius_m, "the effective radius", inputs);
+  require_representable(p.effective_mass_kg, "the effective mass", inputs);
+  require_representable(p.effective_modulus_pa, "the effective modulus", inputs);
+  require_representable(p.kappa_n_m1_5, "the Hertz constant kappa", inputs);
+  require_representable(p.kappa_n_m1_5 / p.effective_mass_kg, "kappa / m_eff", inputs);
 
   if (pair_damping_s) {
     if (!(std::isfinite(*pair_damping_s) && *pair_damping_s >= 0.0)) {
@@ -158,6 +178,12 @@ CollisionScales collision_scales(const ContactPair& p, double g) {
   s.xi0_m = std::pow(1.25 / k_over_m, 0.4) * std::pow(g, 0.8);
   s.tau0_s = s.xi0_m / g;
   s.force0_n = p.effective_mass_kg * g * g / s.xi0_m;
+  const std::string inputs = "speed = " + format_number(g) + " m/s and this contact pair (kappa/m_eff = " +
+                             format_number(k_over_m) + " N/(m^1.5 kg), A = " + format_number(*p.damping_s) + " s)";
+  if (s.beta != 0.0) require_representable(s.beta, "beta", inputs);  // beta = 0 is elastic
+  require_representable(s.xi0_m, "the overlap scale xi0", inputs);
+  require_representable(s.tau0_s, "the time scale tau0", inputs);
+  require_representable(s.force0_n, "the force scale", inputs);
   return s;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 
 #include "grainscale/error.hpp"
 #include "grainscale/materials.hpp"
@@ -39,6 +40,44 @@ bool has_edge_space(const std::string& s) {
 
 bool has_control_character(const std::string& s) {
   return std::any_of(s.begin(), s.end(), [](unsigned char c) { return c < 0x20 || c == 0x7f; });
+}
+
+// Offset of the first byte that breaks UTF-8 (RFC 3629: no overlong forms, no surrogates, at most
+// U+10FFFF), or npos. Text fields are exported as JSON, which needs valid UTF-8.
+std::size_t invalid_utf8_at(const std::string& s) {
+  const auto* p = reinterpret_cast<const unsigned char*>(s.data());
+  const std::size_t n = s.size();
+  std::size_t i = 0;
+  while (i < n) {
+    const unsigned c = p[i];
+    std::size_t len = 0;
+    unsigned lo = 0x80, hi = 0xBF;  // allowed range of the second byte
+    if (c < 0x80) { ++i; continue; }
+    if (c >= 0xC2 && c <= 0xDF) len = 2;
+    else if (c == 0xE0) { len = 3; lo = 0xA0; }
+    else if (c == 0xED) { len = 3; hi = 0x9F; }
+    else if (c >= 0xE1 && c <= 0xEF) len = 3;
+    else if (c == 0xF0) { len = 4; lo = 0x90; }
+    else if (c >= 0xF1 && c <= 0xF3) len = 4;
+    else if (c == 0xF4) { len = 4; hi = 0x8F; }
+    else return i;
+    if (i + len > n) return i;
+    if (p[i + 1] < lo || p[i + 1] > hi) return i;
+    for (std::size_t k = 2; k < len; ++k) {
+      if (p[i + k] < 0x80 || p[i + k] > 0xBF) return i;
+    }
+    i += len;
+  }
+  return std::string::npos;
+}
+
+void require_utf8(const std::string& ctx, const char* field, const std::string& text) {
+  const std::size_t at = invalid_utf8_at(text);
+  if (at == std::string::npos) return;
+  char byte[8];
+  std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned char>(text[at]));
+  throw InputError(ctx + field + " is not valid UTF-8 (byte " + byte + " at offset " + std::to_string(at) +
+                   "): save the file as UTF-8");
 }
 
 void require_source(const std::string& ctx, bool value_set, const char* field, const std::string& source,
@@ -89,6 +128,14 @@ ElasticMaterial Material::to_elastic() const {
 }
 
 void Material::validate(const std::string& ctx) const {
+  require_utf8(ctx, "name", name);
+  for (const auto& alias : aliases) require_utf8(ctx, "aliases", alias);
+  require_utf8(ctx, "source", source);
+  require_utf8(ctx, "damping_source", damping_source);
+  require_utf8(ctx, "friction_source", friction_source);
+  require_utf8(ctx, "surface_energy_source", surface_energy_source);
+  require_utf8(ctx, "restitution_source", restitution_source);
+  require_utf8(ctx, "notes", notes);
   check_word(ctx, "name", name);
   for (const auto& alias : aliases) {
     check_word(ctx, "aliases", alias);

@@ -155,6 +155,14 @@ double parse_quantity(const std::string& text, Dimension expected) {
                      expectation(expected));
   }
   const std::string unit_text = trim(std::string(end));
+  for (const char c : unit_text) {
+    // UDUNITS-2's scanner leaks on some control characters, and no unit needs one.
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      throw InputError("\"" + text + "\": the unit contains a control character (code " +
+                       std::to_string(static_cast<int>(static_cast<unsigned char>(c))) + "); " +
+                       expectation(expected));
+    }
+  }
   if (unit_text.empty()) {
     if (expected == Dimension::dimensionless) return number;
     throw InputError("\"" + text + "\" has no unit; " + expectation(expected) +

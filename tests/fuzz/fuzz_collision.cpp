@@ -8,6 +8,7 @@
 
 #include <cfloat>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <cstddef>
 #include <cstdint>
@@ -37,7 +38,7 @@ double pick(FuzzedDataProvider& in, double typical) {
     case 2: {
       double bits = 0.0;
       const auto bytes = in.ConsumeBytes<std::uint8_t>(sizeof bits);
-      std::memcpy(&bits, bytes.data(), bytes.size());
+      if (!bytes.empty()) std::memcpy(&bits, bytes.data(), bytes.size());
       return bits;
     }
     default: return typical * std::pow(10.0, in.ConsumeIntegralInRange<int>(-40, 40));
@@ -53,25 +54,37 @@ grainscale::ElasticMaterial material(FuzzedDataProvider& in) {
   return m;
 }
 
+std::string describe(const grainscale::ElasticMaterial& m) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "Y=%.17g nu=%.17g rho=%.17g A=%.17g", m.youngs_modulus_pa, m.poisson_ratio,
+                m.density_kg_m3, m.damping_s ? *m.damping_s : -1.0);
+  return buf;
+}
+
+// The inputs, prefixed to every broken-contract message (a crash report then says what failed).
+std::string g_inputs;
+
+void require_valid(bool condition, const std::string& what) { require(condition, what + " for " + g_inputs); }
+
 void check_result(const grainscale::PhysicalCollision& c) {
   const grainscale::CollisionScales& s = c.scales;
-  require(std::isfinite(s.beta) && s.beta >= 0.0, "beta not finite and >= 0");
-  require(std::isfinite(s.xi0_m) && s.xi0_m > 0.0, "xi0 not finite and > 0");
-  require(std::isfinite(s.tau0_s) && s.tau0_s > 0.0, "tau0 not finite and > 0");
-  require(std::isfinite(s.force0_n) && s.force0_n > 0.0, "force0 not finite and > 0");
+  require_valid(std::isfinite(s.beta) && s.beta >= 0.0, "beta not finite and >= 0");
+  require_valid(std::isfinite(s.xi0_m) && s.xi0_m > 0.0, "xi0 not finite and > 0");
+  require_valid(std::isfinite(s.tau0_s) && s.tau0_s > 0.0, "tau0 not finite and > 0");
+  require_valid(std::isfinite(s.force0_n) && s.force0_n > 0.0, "force0 not finite and > 0");
   const grainscale::CollisionResult& r = c.result;
-  require(r.solver.steps <= kMaxSteps, "took " + std::to_string(r.solver.steps) + " steps, limit " +
+  require_valid(r.solver.steps <= kMaxSteps, "took " + std::to_string(r.solver.steps) + " steps, limit " +
                                            std::to_string(kMaxSteps));
   if (r.ended) {
-    require(r.termination == grainscale::Termination::ended, "ended but termination is not 'ended'");
-    require(std::isfinite(r.restitution) && r.restitution >= 0.0 && r.restitution <= 1.0,
+    require_valid(r.termination == grainscale::Termination::ended, "ended but termination is not 'ended'");
+    require_valid(std::isfinite(r.restitution) && r.restitution >= 0.0 && r.restitution <= 1.0,
             "restitution outside [0, 1]: " + std::to_string(r.restitution));
-    require(std::isfinite(c.duration_s) && c.duration_s > 0.0, "duration not finite and > 0");
-    require(std::isfinite(c.max_overlap_m) && c.max_overlap_m > 0.0, "max overlap not finite and > 0");
-    require(std::isfinite(c.peak_force_n) && c.peak_force_n > 0.0, "peak force not finite and > 0");
+    require_valid(std::isfinite(c.duration_s) && c.duration_s > 0.0, "duration not finite and > 0");
+    require_valid(std::isfinite(c.max_overlap_m) && c.max_overlap_m > 0.0, "max overlap not finite and > 0");
+    require_valid(std::isfinite(c.peak_force_n) && c.peak_force_n > 0.0, "peak force not finite and > 0");
   } else {
-    require(r.termination != grainscale::Termination::ended, "not ended but termination is 'ended'");
-    require(!r.message.empty(), "a collision that did not end has no message");
+    require_valid(r.termination != grainscale::Termination::ended, "not ended but termination is 'ended'");
+    require_valid(!r.message.empty(), "a collision that did not end has no message");
   }
 }
 
@@ -93,6 +106,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const double speed = pick(in, 1.0);
   const EndCriterion criterion = in.ConsumeBool() ? EndCriterion::overlap : EndCriterion::force;
 
+  char buf[120];
+  std::snprintf(buf, sizeof buf, " radius1=%.17g radius2=%.17g wall=%d speed=%.17g criterion=%s", r1, r2, wall,
+                speed, to_string(criterion));
+  g_inputs = "body 1 " + describe(m1) + ", body 2 " + describe(m2) + buf;
   fuzz::accepts_or_rejects([&] {
     const Body a = Body::sphere(m1, r1);
     const Body b = wall ? Body::wall(m2) : Body::sphere(m2, r2);
