@@ -1,16 +1,13 @@
 #include "cli_support.hpp"
 
-#include <unistd.h>
-
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <memory>
 #include <iostream>
 
 #include "grainscale/error.hpp"
+#include "grainscale/file_output.hpp"
 
 namespace grainscale::cli {
 namespace {
@@ -56,24 +53,24 @@ nlohmann::json json_or_null(std::optional<double> value) {
 void print_json(const nlohmann::json& doc) { std::cout << doc.dump(2) << '\n'; }
 
 void write_file_atomically(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) {
-      throw Error("cannot write " + path + ": cannot create " + tmp + ": " + std::strerror(errno));
-    }
-    out << content;
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw Error("cannot write " + path + ": write to " + tmp + " failed");
-    }
+  grainscale::write_file_atomically(path, content, ExistingFile::replace);
+}
+
+void write_output_file(const std::string& flag, const std::string& path, const std::string& content, bool force) {
+  if (!force && path_exists(path)) refuse_to_overwrite(flag, path);
+  try {
+    grainscale::write_file_atomically(path, content, force ? ExistingFile::replace : ExistingFile::refuse);
+  } catch (const InputError&) {
+    refuse_to_overwrite(flag, path);  // created by someone else while we computed
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string reason = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw Error("cannot write " + path + ": rename failed: " + reason);
-  }
+}
+
+void refuse_to_overwrite(const std::string& flag, const std::string& path) {
+  throw InputError(flag + " " + path + ": the file already exists; use --force to replace it");
+}
+
+void check_output_file(const std::string& flag, const std::string& path, bool force) {
+  if (!force && path_exists(path)) refuse_to_overwrite(flag, path);
 }
 
 MaterialDatabaseOptions material_db_options(const MaterialDbFlags& flags) {

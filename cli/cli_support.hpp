@@ -25,8 +25,16 @@ nlohmann::json json_or_null(std::optional<double> value);
 void print_json(const nlohmann::json& doc);
 
 /// Writes `content` to `path` via a temporary file in the same directory and a rename, so a
-/// failure never leaves a half-written file. Throws grainscale::Error on failure.
+/// failure never leaves a half-written file (grainscale/file_output.hpp); replaces an existing
+/// file. Throws grainscale::Error on failure.
 void write_file_atomically(const std::string& path, const std::string& content);
+
+/// For output files named by a flag whose convention is "refuse unless --force" (collide
+/// --trajectory, materials export --output): check_output_file() before the work starts, then
+/// write_output_file() (atomic; an existing file is an InputError naming the flag and --force).
+void check_output_file(const std::string& flag, const std::string& path, bool force);
+void write_output_file(const std::string& flag, const std::string& path, const std::string& content, bool force);
+[[noreturn]] void refuse_to_overwrite(const std::string& flag, const std::string& path);
 
 /// Where the materials come from: the --db flag (else $GRAINSCALE_DB, else the XDG default) and
 /// the busy timeout for the user database.

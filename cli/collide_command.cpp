@@ -33,6 +33,7 @@ struct CollideArgs {
   double rel_tol = CollisionOptions{}.rel_tol;
   long max_steps = CollisionOptions{}.max_steps;
   std::string trajectory;
+  bool force = false;
   bool json = false;
 };
 
@@ -183,6 +184,7 @@ void print_table(const std::vector<CollisionResult>& results,
 }
 
 void run_collide(const CollideArgs& a) {
+  if (!a.trajectory.empty()) check_output_file("--trajectory", a.trajectory, a.force);  // before the work
   CollisionOptions options;
   options.rel_tol = a.rel_tol;
   options.max_steps = a.max_steps;
@@ -260,7 +262,7 @@ void run_collide(const CollideArgs& a) {
     results.push_back(r);
     si.push_back(p);
   }
-  if (!a.trajectory.empty()) write_file_atomically(a.trajectory, trajectory_csv(trajectories, scales));
+  if (!a.trajectory.empty()) write_output_file("--trajectory", a.trajectory, trajectory_csv(trajectories, scales), a.force);
 
   if (a.json) {
     nlohmann::json doc;
@@ -330,7 +332,10 @@ void add_collide_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--max-steps", args->max_steps, "step limit per collision, >= 10")->capture_default_str();
   cmd->add_option("--trajectory", args->trajectory,
-                  "write the trajectory (time, overlap, overlap rate, force; SI) to this CSV file");
+                  "write the trajectory (time, overlap, overlap rate, force; SI) to this CSV file\n"
+                  "(atomically: a failed write leaves no partial file); an existing file is refused\n"
+                  "unless --force is given");
+  cmd->add_flag("--force", args->force, "replace an existing --trajectory file");
   cmd->add_flag("--json", args->json, "print one JSON document on stdout instead of a table");
   cmd->callback([args] { run_collide(*args); });
 }

@@ -51,6 +51,7 @@ struct ExportArgs {
   std::string format = "csv";
   std::string origin = "all";
   std::string output;
+  bool force = false;
 };
 
 struct MaterialsArgs {
@@ -328,6 +329,7 @@ void run_import(const MaterialsArgs& a) {
 }
 
 void run_export(const MaterialsArgs& a) {
+  if (!a.exported.output.empty()) check_output_file("--output", a.exported.output, a.exported.force);
   const MaterialDatabase db = open_materials_for_reading(a.db);
   MaterialFilter filter;
   filter.origin = origin_of(a.exported.origin);
@@ -336,7 +338,7 @@ void run_export(const MaterialsArgs& a) {
   if (a.exported.output.empty()) {
     std::cout << text;
   } else {
-    write_file_atomically(a.exported.output, text);
+    write_output_file("--output", a.exported.output, text, a.exported.force);
     std::cerr << "exported " << ms.size() << " materials to " << a.exported.output << '\n';
   }
 }
@@ -438,7 +440,10 @@ void add_materials_command(CLI::App& app) {
   exported->add_option("--origin", args->exported.origin, "all, shipped or user rows")
       ->check(CLI::IsMember({"all", "shipped", "user"}))
       ->capture_default_str();
-  exported->add_option("--output", args->exported.output, "write to this file (atomically) instead of stdout");
+  exported->add_option("--output", args->exported.output,
+                       "write to this file instead of stdout (atomically: a failed write leaves no partial\n"
+                       "file); an existing file is refused unless --force is given");
+  exported->add_flag("--force", args->exported.force, "replace an existing --output file");
   exported->callback([args] { run_export(*args); });
 }
 

@@ -70,6 +70,7 @@ add_library(grainscale
   effects.cpp
   scene.cpp
   similarity.cpp
+  file_output.cpp
 )
 set_source_files_properties(${GRAINSCALE_MASTER_CURVE_TABLE} PROPERTIES HEADER_FILE_ONLY ON)
 

@@ -17,6 +17,7 @@
 
 #include "grainscale/contact.hpp"
 #include "grainscale/error.hpp"
+#include "grainscale/file_output.hpp"
 #include "numeric_format.hpp"
 
 namespace grainscale {
@@ -525,10 +526,7 @@ void write_deck(const LammpsDeck& deck, const std::string& directory) {
   }
   for (const auto& [name, content] : {std::pair<const char*, const std::string*>{kDeckInput, &deck.input},
                                       {kDeckData, &deck.data}}) {
-    const std::string path = directory + "/" + name;
-    std::ofstream out(path, std::ios::trunc);
-    out << *content;
-    if (!out) throw Error("cannot write " + path);
+    write_file_atomically(directory + "/" + name, *content);
   }
 }
 

@@ -153,10 +153,22 @@ int main(int argc, char** argv) {
   // bound of what ships.
   os << "// " << g_solves << " reference solves; largest Chebyshev tail estimate " << worst_tail << "\n";
   os << "constexpr double kLargestTailEstimate = " << worst_tail << ";\n";
-  std::ofstream out(argv[1], std::ios::trunc);
-  out << os.str();
-  if (!out) {
-    std::fprintf(stderr, "master curve generator: cannot write %s\n", argv[1]);
+  // Written under a temporary name and renamed, so an interrupted run never leaves a truncated
+  // table that the build would take for up to date.
+  const std::string tmp = std::string(argv[1]) + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << os.str();
+    out.flush();
+    if (!out) {
+      std::fprintf(stderr, "master curve generator: cannot write %s\n", tmp.c_str());
+      std::remove(tmp.c_str());
+      return 1;
+    }
+  }
+  if (std::rename(tmp.c_str(), argv[1]) != 0) {
+    std::fprintf(stderr, "master curve generator: cannot rename %s to %s\n", tmp.c_str(), argv[1]);
+    std::remove(tmp.c_str());
     return 1;
   }
   std::fprintf(stderr, "master curve: %ld reference solves in %.2f s; largest tail estimate %.3g\n", g_solves,

@@ -36,20 +36,54 @@ target_link_libraries(test_materials PRIVATE SQLite::SQLite3)
 grainscale_add_test(materials_cli)
 target_link_libraries(test_materials_cli PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json)
 add_dependencies(test_materials_cli grainscale_cli)
+# Database faults: truncated, locked during an import, kill -9 mid-import (the child is the CLI).
+grainscale_add_test(database_faults)
+target_link_libraries(test_database_faults PRIVATE SQLite::SQLite3)
+# Output safety: atomic writes, refusing to overwrite without --force.
+grainscale_add_test(output_safety)
+# Numerical stress: randomised wide-range parameters through collide and scale (fixed seeds).
+grainscale_add_test(numerical_stress)
 grainscale_add_test(units)
 grainscale_add_test(effects)
 grainscale_add_test(scene)
 grainscale_add_test(similarity)
 
-# Bad scenes: each tests/bad_scenes/NAME.json must exit 2 with NAME.expect's fragment (which
-# names the JSON pointer) in the message.
-file(GLOB bad_scenes CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bad_scenes/*.json)
-foreach(scene IN LISTS bad_scenes)
-  get_filename_component(name ${scene} NAME_WE)
-  add_test(NAME "bad_scene: ${name}"
-           COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:grainscale_cli> "-DARGS=scale ${scene}"
-                   -DEXPECT_RC=2 -DEXPECT_FILE=${CMAKE_CURRENT_SOURCE_DIR}/bad_scenes/${name}.expect
+# The bad-input corpus (tests/bad_inputs/README.md): every case runs the real CLI and must exit
+# with the expected code (2 unless its .expect says "exit N") and print every fragment of its
+# .expect file (which names the field, JSON pointer or flag). Each case gets a scratch directory
+# that holds its user database.
+set(bad_inputs ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs)
+set(bad_input_scratch ${CMAKE_CURRENT_BINARY_DIR}/bad_inputs)
+function(grainscale_add_bad_input kind name)
+  add_test(NAME "bad_input: ${kind}/${name}"
+           COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:grainscale_cli> -DEXPECT_RC=2
+                   -DEXPECT_FILE=${bad_inputs}/${kind}/${name}.expect -DINPUTS=${bad_inputs}
+                   -DSCRATCH=${bad_input_scratch}/${kind}/${name} ${ARGN}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.cmake)
+endfunction()
+# Scenes: `grainscale scale NAME.json`.
+file(GLOB cases CONFIGURE_DEPENDS ${bad_inputs}/scenes/*.json)
+foreach(file IN LISTS cases)
+  get_filename_component(name ${file} NAME_WE)
+  grainscale_add_bad_input(scenes ${name} "-DARGS=scale ${file}")
+endforeach()
+# Material imports: a user database with one seed row, then `materials import NAME.csv|json`;
+# afterwards the database must still hold exactly the seed row (all rows or none).
+set(seed_db "materials --db @DIR@/user.db")
+file(GLOB cases CONFIGURE_DEPENDS ${bad_inputs}/imports/*.csv ${bad_inputs}/imports/*.json)
+foreach(file IN LISTS cases)
+  get_filename_component(name ${file} NAME_WE)
+  get_filename_component(ext ${file} LAST_EXT)
+  grainscale_add_bad_input(imports ${name}
+    "-DBEFORE_ARGS=${seed_db} add --name seed --category polymer --youngs 3e9 --poisson 0.37 --density 1190 --source fixture"
+    "-DARGS=${seed_db} import ${file}"
+    "-DAFTER_ARGS=${seed_db} list --origin user --json" "-DAFTER_EXPECT=\"count\": 1")
+endforeach()
+# Flag sets: NAME.args holds the arguments of one grainscale run.
+file(GLOB cases CONFIGURE_DEPENDS ${bad_inputs}/flags/*.args)
+foreach(file IN LISTS cases)
+  get_filename_component(name ${file} NAME_WE)
+  grainscale_add_bad_input(flags ${name} -DARGS_FILE=${file})
 endforeach()
 
 # Every shipped example runs (table and JSON output).

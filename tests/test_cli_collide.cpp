@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cli_runner.hpp"
+#include "temp_dir.hpp"
 
 using grainscale::test::run_cli;
 using Catch::Matchers::Contains;
@@ -62,13 +63,13 @@ TEST_CASE("collide prints a readable table without --json") {
 }
 
 TEST_CASE("collide --trajectory writes an SI CSV with units in the header") {
-  const std::string path = std::string(P_tmpdir) + "/gs_traj_test.csv";
+  const grainscale::test::TempDir dir;
+  const std::string path = dir.file("trajectory.csv");
   const auto r = run_cli(kSteel + " --criterion force --trajectory " + path);
   REQUIRE(r.exit_code == 0);
   const std::string csv = grainscale::test::slurp(path);
   CHECK(csv.rfind("criterion,time_s,overlap_m,overlap_rate_m_s,force_n\n", 0) == 0);
   CHECK(std::count(csv.begin(), csv.end(), '\n') > 20);
-  std::remove(path.c_str());
 }
 
 TEST_CASE("collide --wall: sphere on a flat wall") {

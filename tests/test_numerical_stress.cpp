@@ -1,0 +1,252 @@
+// Numerical stress (issue 7): randomised parameters (fixed seeds) over wide ranges — radii 1e-6 to
+// 10 m, Y 1e5 to 1e12 Pa, rho 10 to 2e4 kg/m^3, A 0 to 1e-2 s, impact speeds 1e-8 to 1e3 m/s,
+// walls and radius ratios down to 1e-6 — through collide and the similarity engine (scale), in
+// the library and a few through the CLI. Every call must give finite results or a clear
+// InputError, end within its step limit or report why not, keep the restitution in [0, 1], and
+// return within a bounded time.
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include "cli_runner.hpp"
+#include "grainscale/collision.hpp"
+#include "grainscale/contact.hpp"
+#include "grainscale/error.hpp"
+#include "grainscale/similarity.hpp"
+
+using namespace grainscale;
+
+namespace {
+
+// A reduced step limit keeps each solve short; the property under test is that the limit holds
+// and is reported, not that every extreme collision ends.
+constexpr long kMaxSteps = 20000;
+// Wall-clock bound per call: generous for AddressSanitizer on a loaded machine; a hang or an
+// unbounded loop blows through it by orders of magnitude.
+constexpr double kMaxSecondsPerCall = 20.0;
+
+class Sampler {
+ public:
+  explicit Sampler(std::uint64_t seed) : rng_(seed) {}
+  double log_uniform(double lo, double hi) {
+    return std::exp(std::uniform_real_distribution<double>(std::log(lo), std::log(hi))(rng_));
+  }
+  double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng_); }
+  bool chance(double p) { return std::bernoulli_distribution(p)(rng_); }
+
+  ElasticMaterial material() {
+    ElasticMaterial m;
+    m.youngs_modulus_pa = log_uniform(1e5, 1e12);
+    m.poisson_ratio = uniform(-0.9, 0.49);
+    m.density_kg_m3 = log_uniform(10.0, 2e4);
+    m.damping_s = chance(0.1) ? 0.0 : log_uniform(1e-12, 1e-2);
+    return m;
+  }
+
+ private:
+  std::mt19937_64 rng_;
+};
+
+std::string describe(const ElasticMaterial& m) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "Y=" << m.youngs_modulus_pa << " nu=" << m.poisson_ratio << " rho=" << m.density_kg_m3
+    << " A=" << m.damping_s.value_or(-1);
+  return s.str();
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// The contract of one collision result.
+void check_collision(const CollisionResult& r) {
+  CHECK(r.solver.steps <= kMaxSteps);
+  CHECK(std::isfinite(r.beta));
+  if (r.ended) {
+    CHECK(r.termination == Termination::ended);
+    CHECK(std::isfinite(r.restitution));
+    CHECK(r.restitution >= 0.0);
+    CHECK(r.restitution <= 1.0);
+    CHECK(std::isfinite(r.duration));
+    CHECK(r.duration > 0.0);
+    CHECK(std::isfinite(r.max_overlap));
+  } else {
+    CHECK(r.termination != Termination::ended);
+    CHECK_FALSE(r.message.empty());
+  }
+}
+
+}  // namespace
+
+TEST_CASE("stress: collide over wide parameter ranges gives finite results or clear errors, bounded") {
+  CollisionOptions options;
+  options.max_steps = kMaxSteps;
+  CollisionSolver solver(options);
+  Sampler sample(20240601);
+  int ended = 0, not_ended = 0, rejected = 0;
+  double slowest_s = 0.0;
+  for (int i = 0; i < 150; ++i) {
+    const ElasticMaterial m1 = sample.material();
+    const ElasticMaterial m2 = sample.chance(0.5) ? m1 : sample.material();
+    const double r1 = sample.log_uniform(1e-6, 10.0);
+    const bool wall = sample.chance(0.2);
+    const double r2 = r1 * sample.log_uniform(1e-6, 1.0);
+    const double speed = sample.log_uniform(1e-8, 1e3);
+    const EndCriterion criterion = sample.chance(0.5) ? EndCriterion::overlap : EndCriterion::force;
+    INFO("case " << i << ": body 1 " << describe(m1) << " R=" << r1 << ", body 2 " << describe(m2)
+                 << (wall ? " wall" : " R=" + std::to_string(r2)) << ", g=" << speed << " m/s, "
+                 << to_string(criterion));
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      const ContactPair pair =
+          make_contact(Body::sphere(m1, r1), wall ? Body::wall(m2) : Body::sphere(m2, r2));
+      const PhysicalCollision c = collide(pair, speed, criterion, solver);
+      check_collision(c.result);
+      if (c.result.ended) {
+        ++ended;
+        CHECK(std::isfinite(c.duration_s));
+        CHECK(c.duration_s > 0.0);
+        CHECK(std::isfinite(c.max_overlap_m));
+        CHECK(std::isfinite(c.peak_force_n));
+      } else {
+        ++not_ended;
+      }
+    } catch (const InputError& e) {
+      ++rejected;
+      CHECK(std::string(e.what()).size() > 10);
+    }
+    const double s = seconds_since(start);
+    slowest_s = std::max(slowest_s, s);
+    CHECK(s < kMaxSecondsPerCall);
+  }
+  WARN("collide stress: " << ended << " ended, " << not_ended << " reported not ended, " << rejected
+                          << " rejected; slowest call " << slowest_s << " s");
+  CHECK(ended > 100);  // the ranges are physical: most collisions must end within the limit
+}
+
+TEST_CASE("stress: scale (similarity engine) over wide parameter ranges stays finite and bounded") {
+  Sampler sample(77);
+  SimilarityOptions options;
+  options.collision.max_steps = kMaxSteps;
+  options.speed_samples = 2;
+  int analysed = 0, rejected = 0;
+  for (int i = 0; i < 25; ++i) {
+    Scene scene;
+    scene.name = "stress " + std::to_string(i);
+    scene.effects = {Effect::gravity, Effect::hertz, Effect::viscoelastic};
+    scene.gravity_m_s2 = 9.81;
+    const ElasticMaterial m = sample.material();
+    scene.particles.name = "particle material";
+    scene.particles.youngs_modulus_pa = m.youngs_modulus_pa;
+    scene.particles.poisson_ratio = m.poisson_ratio;
+    scene.particles.density_kg_m3 = m.density_kg_m3;
+    scene.particles.damping_s = m.damping_s;
+    scene.particle_radius_m = sample.log_uniform(1e-6, 10.0);
+    if (sample.chance(0.5)) {
+      const ElasticMaterial w = sample.material();
+      SceneMaterial wall;
+      wall.name = "wall material";
+      wall.youngs_modulus_pa = w.youngs_modulus_pa;
+      wall.poisson_ratio = w.poisson_ratio;
+      wall.density_kg_m3 = w.density_kg_m3;
+      wall.damping_s = w.damping_s;
+      scene.wall = wall;
+    }
+    const double g1 = sample.log_uniform(1e-8, 1e3), g2 = sample.log_uniform(1e-8, 1e3);
+    scene.impact_speeds = SpeedRange{std::min(g1, g2), std::max(g1, g2)};
+    scene.lengths = {{"system", *scene.particle_radius_m * sample.log_uniform(1.0, 1e6)}};
+    scene.observation_times_s = {sample.log_uniform(1e-6, 1e6)};
+    scene.lab.alpha = sample.log_uniform(1e-3, 1e3);
+    INFO("scene " << i << ": " << describe(m) << " R=" << *scene.particle_radius_m << " alpha=" << *scene.lab.alpha
+                  << " speeds " << scene.impact_speeds->min_m_s << ".." << scene.impact_speeds->max_m_s
+                  << (scene.wall ? " with wall" : ""));
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      scene.validate();
+      const SimilarityReport report = analyse_similarity(scene, {}, options);
+      ++analysed;
+      CHECK(std::isfinite(report.scale.values.alpha));
+      CHECK(std::isfinite(report.scale.values.time_factor));
+      for (const Condition& c : report.conditions) {
+        CHECK(std::isfinite(c.required_value));
+        CHECK(std::isfinite(c.original_value));
+      }
+      for (const ScaledLength& l : report.lengths) CHECK(std::isfinite(l.scaled_m));
+      for (const ScaledTime& t : report.observation_times) CHECK(std::isfinite(t.scaled_s));
+      if (report.naive.beta_factor) CHECK(std::isfinite(*report.naive.beta_factor));
+      for (const CollisionComparison& c : report.naive.collisions) {
+        check_collision(c.original);
+        check_collision(c.scaled);
+        check_collision(c.naive);
+      }
+    } catch (const InputError& e) {
+      ++rejected;
+      CHECK(std::string(e.what()).size() > 10);
+    }
+    CHECK(seconds_since(start) < 6 * kMaxSecondsPerCall);  // up to 12 solves
+  }
+  WARN("scale stress: " << analysed << " analysed, " << rejected << " rejected");
+  CHECK(analysed > 15);
+}
+
+TEST_CASE("stress: extreme collide and scale calls through the CLI exit 0 or 2, never crash") {
+  struct Case {
+    std::string args;
+  };
+  const std::vector<Case> cases = {
+      {"collide --youngs 1e5 --poisson 0.49 --density 2e4 --damping 1e-2 --radius 1e-6 --speed 1e3 --max-steps 20000 --json"},
+      {"collide --youngs 1e12 --poisson -0.9 --density 10 --damping 0 --radius 10 --speed 1e-8 --json"},
+      {"collide --youngs 1e12 --poisson 0.3 --density 10 --damping 1e-2 --radius 10 --radius2 1e-5 --speed 1e-8 --max-steps 20000 --json"},
+      {"collide --youngs 1e5 --poisson 0.3 --density 2e4 --damping 1e-12 --radius 1e-6 --wall --speed 1e3 --json"},
+      {"collide --beta 1e8 --max-steps 20000 --json"},
+      {"collide --beta 1e-300 --json"},
+      {"scale --alpha 1e-3 --youngs 1e5 --poisson 0.49 --density 2e4 --damping 1e-2 --radius 1e-6 --speed 1e-8 1e3 --json"},
+      {"scale --alpha 1e3 --youngs 1e12 --poisson 0.3 --density 10 --damping 1e-12 --radius 10 --speed 1e-8 --json"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.args);
+    const auto start = std::chrono::steady_clock::now();
+    const auto r = grainscale::test::run_cli(c.args);
+    CHECK(seconds_since(start) < 6 * kMaxSecondsPerCall);
+    INFO(r.err);
+    REQUIRE((r.exit_code == 0 || r.exit_code == 2));
+    if (r.exit_code == 2) {
+      CHECK(r.err.find("error:") != std::string::npos);
+      continue;
+    }
+    const auto doc = nlohmann::json::parse(r.out);
+    // Every restitution printed (flat or per criterion, or per comparison in scale) is in [0, 1].
+    std::vector<const nlohmann::json*> stack{&doc};
+    int restitutions = 0;
+    while (!stack.empty()) {
+      const nlohmann::json* j = stack.back();
+      stack.pop_back();
+      if (j->is_object()) {
+        for (auto it = j->begin(); it != j->end(); ++it) {
+          if (it.key() == "restitution" && it->is_number()) {
+            ++restitutions;
+            CHECK(it->get<double>() >= 0.0);
+            CHECK(it->get<double>() <= 1.0);
+          }
+          stack.push_back(&*it);
+        }
+      } else if (j->is_array()) {
+        for (const auto& e : *j) stack.push_back(&e);
+      }
+    }
+    CHECK(restitutions > 0);
+  }
+}
+
+// HOOK(match): `grainscale match` (the substitute search, DESIGN.md §4) is being written on another
+// branch. When it lands, add a TEST_CASE here that samples scenes as in the scale stress test
+// above, runs the matcher on each (library entry point and a few `grainscale match ... --json`
+// CLI calls), and checks the same contract: finite mismatches or an InputError, every collision
+// solve within CollisionOptions::max_steps or reported, restitutions in [0, 1], each call within
+// kMaxSecondsPerCall times the number of candidates.
