@@ -23,7 +23,7 @@ mkdir -p "$workdir"
 
 export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:allocator_may_return_null=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
-export LSAN_OPTIONS="suppressions=$here/lsan.supp:print_suppressions=0"
+export LSAN_OPTIONS="suppressions=$here/../lsan.supp:print_suppressions=0"
 
 run_one() {
   local t=$1 bin="$build/tests/fuzz/fuzz_$1"
