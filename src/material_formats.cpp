@@ -233,6 +233,8 @@ std::vector<Material> parse_materials_json(const std::string& text, const std::s
     doc = json::parse(text);
   } catch (const json::parse_error& e) {
     throw InputError(file_label + ": not valid JSON: " + e.what());
+  } catch (const json::out_of_range& e) {  // a number that overflows a double (9e999)
+    throw InputError(file_label + ": not valid JSON: number overflow: " + e.what());
   }
   const json* rows = &doc;
   std::string base;

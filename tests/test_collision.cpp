@@ -235,3 +235,27 @@ TEST_CASE("physical extremes: radius ratio 1e-6, walls, speeds 1e-8..1e3 m/s, Y 
   }
   CHECK(cases == 96);
 }
+
+// Found by fuzzing (docs/ROBUSTNESS.md): max_steps applied to each CVode call (one per root and
+// restart), so one collision could take several times the limit; with a trajectory, every
+// sample was a call of its own and the limit did not apply at all.
+TEST_CASE("max_steps bounds the whole collision, with and without a trajectory") {
+  for (const long limit : {40L, 300L, 2000L}) {
+    CollisionOptions o;
+    o.max_steps = limit;
+    CollisionSolver solver(o);
+    for (const double beta : {0.0, 0.5, 30.0, 1e3}) {
+      for (const EndCriterion c : {EndCriterion::overlap, EndCriterion::force}) {
+        INFO("max_steps " << limit << ", beta " << beta << ", " << to_string(c));
+        const CollisionResult r = solver.solve(beta, c);
+        CHECK(r.solver.steps <= limit);
+        if (!r.ended) CHECK(r.termination == Termination::step_limit);
+        std::vector<TrajectorySample> samples;
+        const CollisionResult t = solver.solve(beta, c, &samples);
+        CHECK(t.solver.steps <= limit);
+        CHECK(samples.size() <= static_cast<std::size_t>(limit) + 1);
+        if (!t.ended) CHECK(t.termination == Termination::step_limit);
+      }
+    }
+  }
+}

@@ -459,3 +459,23 @@ TEST_CASE("default user database path: flag, then GRAINSCALE_DB, then XDG, then 
     }
   }
 }
+
+// Found by fuzzing (tests/fuzz/fuzz_materials.cpp; docs/ROBUSTNESS.md).
+TEST_CASE("imports reject text that is not UTF-8 and JSON numbers that overflow, naming the field") {
+  // A Latin-1 'ö' (0xF6) in a CSV used to be stored, and then broke every JSON export of the
+  // database with an internal error.
+  const std::string latin1 = "name,category,youngs_modulus_pa,density_kg_m3,source\nPMMA,polymer,3e9,1190,P\xf6schel\n";
+  CHECK_THROWS_AS(parse_materials_csv(latin1, "f.csv"), InputError);
+  CHECK_THROWS_WITH(parse_materials_csv(latin1, "f.csv"),
+                    Catch::Contains("f.csv row 1") && Catch::Contains("source is not valid UTF-8 (byte 0xF6 at offset 1)"));
+  Material m = sample("ok");
+  m.notes = "\xed\xa0\x80";  // an encoded UTF-16 surrogate: not UTF-8 either
+  CHECK_THROWS_WITH(m.validate(), Catch::Contains("notes is not valid UTF-8"));
+  m.notes = "Pöschel, Saluëña — 1e-5 s, ±5 %";  // real UTF-8 passes
+  CHECK_NOTHROW(m.validate());
+  // 9e999 overflows a double: an InputError, not nlohmann's out_of_range (exit 1, "internal error").
+  const std::string overflow =
+      R"([{"name":"x","category":"polymer","youngs_modulus_pa":9e999,"density_kg_m3":1190,"source":"s"}])";
+  CHECK_THROWS_AS(parse_materials_json(overflow, "f.json"), InputError);
+  CHECK_THROWS_WITH(parse_materials_json(overflow, "f.json"), Catch::Contains("f.json: not valid JSON: number overflow"));
+}

@@ -2,6 +2,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
+#include <string>
+
 #include "grainscale/error.hpp"
 
 using grainscale::Dimension;
@@ -44,4 +47,18 @@ TEST_CASE("the dimension is checked and messages say what was expected") {
   // UDUNITS-2 converts reciprocal units (1/x); a dimension check must not accept them.
   CHECK_THROWS_AS(parse_quantity("5 m^-1", Dimension::length), InputError);
   CHECK_THROWS_AS(parse_quantity("2 Hz", Dimension::time), InputError);
+}
+
+// Found by fuzzing (docs/ROBUSTNESS.md): control characters reached UDUNITS-2's scanner, which
+// leaks on some of them; no unit needs one.
+TEST_CASE("control characters in a unit are rejected before UDUNITS-2 sees them") {
+  CHECK_THROWS_WITH(parse_quantity("1e\f0m", Dimension::length), Catch::Contains("control character (code 12)"));
+  CHECK_THROWS_WITH(parse_quantity("5 c\x01m", Dimension::length), Catch::Contains("control character (code 1)"));
+  // UDUNITS-2 leaks a few bytes on this one (tests/lsan.supp); what matters is a clear outcome.
+  try {
+    CHECK(std::isfinite(parse_quantity("1 m 0m", Dimension::length)));
+  } catch (const InputError& e) {
+    CHECK(std::string(e.what()).find("1 m 0m") != std::string::npos);
+  }
+  CHECK(parse_quantity(" 5 cm\n", Dimension::length) == Approx(0.05).epsilon(1e-14));  // edges are trimmed
 }
