@@ -253,7 +253,8 @@ TEST_CASE("max_steps bounds the whole collision, with and without a trajectory")
         std::vector<TrajectorySample> samples;
         const CollisionResult t = solver.solve(beta, c, &samples);
         CHECK(t.solver.steps <= limit);
-        CHECK(samples.size() <= static_cast<std::size_t>(limit) + 1);
+        // One sample per step, plus the start and one per root found (at most 4 roots).
+        CHECK(samples.size() <= static_cast<std::size_t>(limit) + 5);
         if (!t.ended) CHECK(t.termination == Termination::step_limit);
       }
     }

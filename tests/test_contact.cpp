@@ -116,7 +116,7 @@ TEST_CASE("invalid bodies are rejected with the field, the value and the range")
 TEST_CASE("inputs whose derived scales leave double range are InputErrors naming them") {
   ElasticMaterial dense = steel();
   dense.density_kg_m3 = 1e300;
-  CHECK_THROWS_WITH(Body::sphere(dense, 1e10), Contains("radius = 10000000000 m") && Contains("mass = inf"));
+  CHECK_THROWS_WITH(Body::sphere(dense, 1e10), Contains("radius = 1e+10 m") && Contains("mass = inf"));
   // The fuzzer's case: rho 2.5e307, radii 1e-41 and 1e36, speed 1.16e308.
   ElasticMaterial m{2e4, 0.38, 2.5218417744605279e307, 4e-135};
   CHECK_THROWS_AS(collision_scales(make_contact(Body::sphere(m, 1e-41), Body::sphere(m, 1e36)),

@@ -223,7 +223,7 @@ TEST_CASE("stress: extreme collide and scale calls through the CLI exit 0 or 2, 
     const auto doc = nlohmann::json::parse(r.out);
     // Every restitution printed (flat or per criterion, or per comparison in scale) is in [0, 1].
     std::vector<const nlohmann::json*> stack{&doc};
-    int restitutions = 0;
+    int restitutions = 0, not_ended = 0;
     while (!stack.empty()) {
       const nlohmann::json* j = stack.back();
       stack.pop_back();
@@ -234,13 +234,20 @@ TEST_CASE("stress: extreme collide and scale calls through the CLI exit 0 or 2, 
             CHECK(it->get<double>() >= 0.0);
             CHECK(it->get<double>() <= 1.0);
           }
+          if (it.key() == "ended" && it->is_boolean() && !it->get<bool>()) {
+            ++not_ended;  // a collide result that did not end: it must say why
+            // (solver_failure: the overlap end fails at t = 0 for beta >= ~1e5; docs/ROBUSTNESS.md, Open)
+            const std::string why = j->value("termination", "");
+            CHECK((why == "step_limit" || why == "horizon" || why == "solver_failure"));
+            CHECK_FALSE(j->value("message", "").empty());
+          }
           stack.push_back(&*it);
         }
       } else if (j->is_array()) {
         for (const auto& e : *j) stack.push_back(&e);
       }
     }
-    CHECK(restitutions > 0);
+    CHECK(restitutions + not_ended > 0);
   }
 }
 

@@ -55,10 +55,12 @@ TEST_CASE("control characters in a unit are rejected before UDUNITS-2 sees them"
   CHECK_THROWS_WITH(parse_quantity("1e\f0m", Dimension::length), Catch::Contains("control character (code 12)"));
   CHECK_THROWS_WITH(parse_quantity("5 c\x01m", Dimension::length), Catch::Contains("control character (code 1)"));
   // UDUNITS-2 leaks a few bytes on this one (tests/lsan.supp); what matters is a clear outcome.
+  std::string outcome;
   try {
-    CHECK(std::isfinite(parse_quantity("1 m 0m", Dimension::length)));
+    outcome = std::isfinite(parse_quantity("1 m 0m", Dimension::length)) ? "finite" : "not finite";
   } catch (const InputError& e) {
-    CHECK(std::string(e.what()).find("1 m 0m") != std::string::npos);
+    outcome = std::string(e.what()).find("\"1 m 0m\"") != std::string::npos ? "named" : e.what();
   }
+  CHECK((outcome == "finite" || outcome == "named"));
   CHECK(parse_quantity(" 5 cm\n", Dimension::length) == Approx(0.05).epsilon(1e-14));  // edges are trimmed
 }
