@@ -187,6 +187,7 @@ TEST_CASE("stress: scale (similarity engine) over wide parameter ranges stays fi
       }
     } catch (const InputError& e) {
       ++rejected;
+      WARN("scene " << i << " rejected: " << e.what());
       CHECK(std::string(e.what()).size() > 10);
     }
     CHECK(seconds_since(start) < 6 * kMaxSecondsPerCall);  // up to 12 solves
