@@ -83,6 +83,7 @@ add_library(grainscale
   ${CMAKE_CURRENT_BINARY_DIR}/default_plan_scene.cpp
   calibration.cpp
   calibration_data.cpp
+  file_output.cpp
 )
 set_source_files_properties(${GRAINSCALE_MASTER_CURVE_TABLE} PROPERTIES HEADER_FILE_ONLY ON)
 

@@ -18,6 +18,7 @@
 #include "grainscale/contact.hpp"
 #include "grainscale/error.hpp"
 #include "grainscale/numeric_format.hpp"
+#include "grainscale/file_output.hpp"
 
 namespace grainscale {
 namespace {
@@ -683,10 +684,7 @@ void write_deck(const LammpsDeck& deck, const std::string& directory) {
   }
   for (const auto& [name, content] : {std::pair<const char*, const std::string*>{kDeckInput, &deck.input},
                                       {kDeckData, &deck.data}}) {
-    const std::string path = directory + "/" + name;
-    std::ofstream out(path, std::ios::trunc);
-    out << *content;
-    if (!out) throw Error("cannot write " + path);
+    write_file_atomically(directory + "/" + name, *content);
   }
 }
 
