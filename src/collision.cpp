@@ -377,7 +377,10 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
       traj->push_back({Y[S], Y[U] * Y[U], Y[V], dimensionless_force(Y[U], Y[V], beta)});
     }
     if (r.ended || flag < 0 || (flag != CV_ROOT_RETURN && sigma >= horizon)) break;
-    if (flag == CV_ROOT_RETURN && problem.creeping && !creep_started) {
+    const SolutionScale creep_scale = solution_scale(beta, criterion);
+    const bool creep_changes_something =
+        (switch_to_bdf && !on_bdf) || creep_scale.u != 1.0 || creep_scale.v != 1.0 || on_bdf;
+    if (flag == CV_ROOT_RETURN && problem.creeping && !creep_started && creep_changes_something) {
       // Adams then BDF: the compression is cheap for Adams; the creeping phase is stiff for it
       // (eigenvalue -beta u^2 in sigma), BDF takes over. Either way the tolerances now follow
       // the small sizes u and v decay to.
