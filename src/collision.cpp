@@ -192,6 +192,8 @@ struct CollisionSolver::Impl {
   Integrator adams, bdf;
   Problem problem;
   std::string last_error;
+  // The creeping phase's scaled, tighter tolerances (below); switched off only for a retry.
+  bool creep_tightening = true;
 
   explicit Impl(const CollisionOptions& o) : options(o) {
     options.validate();
@@ -281,13 +283,15 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
     // BDF (order <= 5) over the long creeping phase accumulates global error of 15-50 times its
     // local tolerance (measured against the reference table); a tenfold tighter local tolerance
     // brings the restitution error back to the requested size.
-    const double phase_rtol = bdf ? rtol * kBdfTighterBy : rtol;
-    const double phase_atol = bdf ? atol * kBdfTighterBy : atol;
+    const double tighter = bdf && creep_tightening ? kBdfTighterBy : 1.0;
+    const double phase_rtol = rtol * tighter;
+    const double phase_atol = atol * tighter;
     double* A = N_VGetArrayPointer(in.abstol.get());
     // u and v end far below 1 at large beta (overlap end: eps = 10.07 beta^-5, u ~ beta^-2 in
     // the last, inertial stage; force end: eps ~ beta^-1.7): absolute tolerances scaled to those
     // sizes keep the small final speed accurate in relative terms.
-    const SolutionScale scale = problem.creeping ? solution_scale(beta, criterion) : SolutionScale{};
+    const SolutionScale scale =
+        problem.creeping && creep_tightening ? solution_scale(beta, criterion) : SolutionScale{};
     A[U] = phase_atol * scale.u; A[V] = phase_atol * scale.v; A[S] = phase_atol;
     // W is of order beta for small beta: an absolute tolerance relative to that keeps
     // 1 - eps^2 accurate in relative terms down to beta = 1e-12 and below.
@@ -377,7 +381,8 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
       traj->push_back({Y[S], Y[U] * Y[U], Y[V], dimensionless_force(Y[U], Y[V], beta)});
     }
     if (r.ended || flag < 0 || (flag != CV_ROOT_RETURN && sigma >= horizon)) break;
-    const SolutionScale creep_scale = solution_scale(beta, criterion);
+    const SolutionScale creep_scale =
+        creep_tightening ? solution_scale(beta, criterion) : SolutionScale{};
     const bool creep_changes_something =
         (switch_to_bdf && !on_bdf) || creep_scale.u != 1.0 || creep_scale.v != 1.0 || on_bdf;
     if (flag == CV_ROOT_RETURN && problem.creeping && !creep_started && creep_changes_something) {
@@ -430,7 +435,30 @@ const CollisionOptions& CollisionSolver::options() const { return impl_->options
 
 CollisionResult CollisionSolver::solve(double beta, EndCriterion criterion,
                                        std::vector<TrajectorySample>* trajectory) {
-  return impl_->solve(beta, criterion, trajectory);
+  CollisionResult r = impl_->solve(beta, criterion, trajectory);
+  if (r.termination == Termination::solver_failure && criterion == EndCriterion::overlap) {
+    // At beta >~ 1e5 CVODE can fail its error test under the creeping phase's tightened
+    // tolerances; the plain tolerances still end the collision (less accurately in relative
+    // terms for the tiny final speed), so retry once and say so.
+    const std::string first = r.message;
+    impl_->creep_tightening = false;
+    CollisionResult retry = impl_->solve(beta, criterion, trajectory);
+    if (!retry.ended && impl_->options.method != IntegrationMethod::bdf) {
+      // Fixed-point Adams can fail at once at beta >~ 1e7; BDF with Newton iteration does not.
+      const IntegrationMethod chosen = impl_->options.method;
+      impl_->options.method = IntegrationMethod::bdf;
+      retry = impl_->solve(beta, criterion, trajectory);
+      impl_->options.method = chosen;
+    }
+    impl_->creep_tightening = true;
+    if (retry.ended) {
+      retry.message = "retried without the creeping phase's tightened tolerances after: " + first;
+    }
+    retry.solver.steps += r.solver.steps;
+    retry.solver.rhs_evals += r.solver.rhs_evals;
+    return retry;
+  }
+  return r;
 }
 
 PhysicalCollision collide(const ContactPair& pair, double impact_speed_m_s, EndCriterion criterion,
