@@ -253,11 +253,14 @@ struct CollisionSolver::Impl {
                                               : IntegrationMethod::bdf;
   }
 
-  CollisionResult solve(double beta, EndCriterion criterion, std::vector<TrajectorySample>* traj);
+  // `max_steps` is the step budget of this attempt (what a failed first attempt left of
+  // options.max_steps, for a retry).
+  CollisionResult solve(double beta, EndCriterion criterion, std::vector<TrajectorySample>* traj,
+                        long max_steps);
 };
 
 CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion,
-                                             std::vector<TrajectorySample>* traj) {
+                                             std::vector<TrajectorySample>* traj, long max_steps) {
   if (!(std::isfinite(beta) && beta >= 0.0)) {
     throw InputError("beta = " + format_number(beta) + " is out of range: must be a finite number >= 0");
   }
@@ -302,7 +305,7 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
     void* m = in.mem.get();
     check_flag(CVodeReInit(m, sigma0, in.y.get()), "CVodeReInit");
     set_tolerances(in, bdf);
-    check_flag(CVodeSetMaxNumSteps(m, options.max_steps), "CVodeSetMaxNumSteps");
+    check_flag(CVodeSetMaxNumSteps(m, max_steps), "CVodeSetMaxNumSteps");
   };
   SolverStats& st = r.solver;
   auto collect = [&](Integrator& in, bool bdf) {
@@ -341,7 +344,7 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
     return st.steps + v;
   };
   for (;;) {
-    const long steps_left = options.max_steps - steps_taken();
+    const long steps_left = max_steps - steps_taken();
     int flag = CV_TOO_MUCH_WORK;
     if (steps_left > 0) {
       check_flag(CVodeSetMaxNumSteps(it->mem.get(), steps_left), "CVodeSetMaxNumSteps");
@@ -435,29 +438,42 @@ const CollisionOptions& CollisionSolver::options() const { return impl_->options
 
 CollisionResult CollisionSolver::solve(double beta, EndCriterion criterion,
                                        std::vector<TrajectorySample>* trajectory) {
-  CollisionResult r = impl_->solve(beta, criterion, trajectory);
-  if (r.termination == Termination::solver_failure && criterion == EndCriterion::overlap) {
-    // At beta >~ 1e5 CVODE can fail its error test under the creeping phase's tightened
-    // tolerances; the plain tolerances still end the collision (less accurately in relative
-    // terms for the tiny final speed), so retry once and say so.
-    const std::string first = r.message;
-    impl_->creep_tightening = false;
-    CollisionResult retry = impl_->solve(beta, criterion, trajectory);
-    if (!retry.ended && impl_->options.method != IntegrationMethod::bdf) {
-      // Fixed-point Adams can fail at once at beta >~ 1e7; BDF with Newton iteration does not.
-      const IntegrationMethod chosen = impl_->options.method;
-      impl_->options.method = IntegrationMethod::bdf;
-      retry = impl_->solve(beta, criterion, trajectory);
-      impl_->options.method = chosen;
+  Impl& im = *impl_;
+  const long budget = im.options.max_steps;
+  CollisionResult r = im.solve(beta, criterion, trajectory, budget);
+  if (r.termination != Termination::solver_failure || criterion != EndCriterion::overlap) return r;
+
+  // At beta >~ 1e5 CVODE can fail its error test under the creeping phase's tightened
+  // tolerances; the plain tolerances still end the collision (less accurately in relative terms
+  // for the tiny final speed), so retry and say so. Fixed-point Adams can fail at once at
+  // beta >~ 1e7; BDF with Newton iteration does not, so a second retry uses BDF. All attempts
+  // share options.max_steps: the step limit bounds the whole call, retries included.
+  const std::string first = r.message;
+  long steps = r.solver.steps, rhs_evals = r.solver.rhs_evals;
+  struct Restore {  // the options a retry changes come back even if it throws
+    Impl& im;
+    IntegrationMethod method;
+    ~Restore() {
+      im.creep_tightening = true;
+      im.options.method = method;
     }
-    impl_->creep_tightening = true;
-    if (retry.ended) {
-      retry.message = "retried without the creeping phase's tightened tolerances after: " + first;
-    }
-    retry.solver.steps += r.solver.steps;
-    retry.solver.rhs_evals += r.solver.rhs_evals;
-    return retry;
+  } restore{im, im.options.method};
+  im.creep_tightening = false;
+  const bool bdf_retry_possible = im.options.method != IntegrationMethod::bdf;
+  for (int attempt = 0; attempt < (bdf_retry_possible ? 2 : 1) && !r.ended; ++attempt) {
+    if (budget - steps < 1) break;
+    if (attempt == 1) im.options.method = IntegrationMethod::bdf;
+    r = im.solve(beta, criterion, trajectory, budget - steps);
+    steps += r.solver.steps;
+    rhs_evals += r.solver.rhs_evals;
   }
+  if (r.ended) {
+    r.message = "retried without the creeping phase's tightened tolerances after: " + first;
+  } else if (r.termination == Termination::solver_failure) {
+    r.message = first;
+  }
+  r.solver.steps = steps;
+  r.solver.rhs_evals = rhs_evals;
   return r;
 }
 

@@ -260,3 +260,39 @@ TEST_CASE("max_steps bounds the whole collision, with and without a trajectory")
     }
   }
 }
+
+// Found by the CI fuzz run (docs/ROBUSTNESS.md): at beta >~ 1e5 a solver failure is retried
+// (plain creeping tolerances, then BDF), and each retry got a fresh max_steps, so one call took
+// 4729 steps with a limit of 4000. The retries now share the budget.
+TEST_CASE("max_steps bounds a collision whose solver failure is retried") {
+  // The fuzz input: identical spheres of radius 1e-29 m, Y = 2e10 Pa, nu = 3e-29,
+  // rho = 7.7e-25 kg/m^3, A = 2e-33 s, impact speed 1e-28 m/s, overlap criterion.
+  ElasticMaterial m;
+  m.youngs_modulus_pa = 2e10;
+  m.poisson_ratio = 3e-29;
+  m.density_kg_m3 = 7.7e-25;
+  m.damping_s = 2e-33;
+  const ContactPair pair = make_contact(Body::sphere(m, 1e-29), Body::sphere(m, 1e-29));
+  for (const long limit : {100L, 4000L}) {
+    CollisionOptions o;
+    o.max_steps = limit;
+    CollisionSolver solver(o);
+    const PhysicalCollision c = collide(pair, 1e-28, EndCriterion::overlap, solver);
+    INFO("max_steps " << limit << ", beta " << c.scales.beta << ": " << c.result.message);
+    CHECK(c.result.solver.steps <= limit);
+    if (!c.result.ended) CHECK(!c.result.message.empty());
+  }
+  for (const double beta : {1e6, 1e7, 1e8}) {
+    for (const long limit : {50L, 500L, 5000L}) {
+      CollisionOptions o;
+      o.max_steps = limit;
+      CollisionSolver solver(o);
+      const CollisionResult r = solver.solve(beta, EndCriterion::overlap);
+      INFO("max_steps " << limit << ", beta " << beta << ": " << r.message);
+      CHECK(r.solver.steps <= limit);
+      if (!r.ended) {
+        CHECK((r.termination == Termination::step_limit || r.termination == Termination::solver_failure));
+      }
+    }
+  }
+}
