@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -34,6 +35,7 @@ struct SimulateArgs {
   std::string lmp = "lmp";
   std::optional<int> size_classes;
   std::optional<double> steps_per_collision;
+  std::string compare_with;
   bool json = false;
   MaterialDbFlags db;
 };
@@ -192,6 +194,65 @@ nlohmann::json comparison_json(const ProfileComparison& c) {
           {"agree_within_error", c.agree}};
 }
 
+// A previous run (`simulate --json` output) to compare this one's profiles with, case by case:
+// the same scene on another rank count, another machine or a cluster.
+struct ReferenceRuns {
+  std::string path;
+  int ranks = 0;
+  std::vector<std::pair<std::string, DensityProfile>> profiles;  ///< by case label
+
+  const DensityProfile* find(const std::string& label) const {
+    for (const auto& [l, p] : profiles) {
+      if (l == label) return &p;
+    }
+    return nullptr;
+  }
+};
+
+ReferenceRuns read_reference_runs(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("--compare-with = " + path + ": cannot open the file");
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError("--compare-with = " + path + ": not valid JSON (" + e.what() + ")");
+  }
+  auto bad = [&](const std::string& where, const std::string& what) {
+    return InputError("--compare-with = " + path + ": " + where + " " + what +
+                      " (expected the output of grainscale simulate --json)");
+  };
+  if (!doc.is_object() || !doc.contains("runs") || !doc["runs"].is_array()) throw bad("/runs", "is missing or not an array");
+  ReferenceRuns ref;
+  ref.path = path;
+  if (doc.contains("ranks") && doc["ranks"].is_number_integer()) ref.ranks = doc["ranks"].get<int>();
+  for (std::size_t i = 0; i < doc["runs"].size(); ++i) {
+    const nlohmann::json& run = doc["runs"][i];
+    const std::string where = "/runs/" + std::to_string(i);
+    if (!run.is_object() || !run.contains("case") || !run["case"].is_string()) throw bad(where + "/case", "is missing or not a string");
+    if (!run.contains("profile") || !run["profile"].is_object()) throw bad(where + "/profile", "is missing or not an object");
+    DensityProfile p;
+    const std::pair<const char*, std::vector<double>*> columns[] = {
+        {"height_m", &p.height_m}, {"packing_fraction", &p.packing_fraction}, {"error", &p.error}};
+    for (const auto& [key, column] : columns) {
+      const nlohmann::json& v = run["profile"].value(key, nlohmann::json());
+      if (!v.is_array()) throw bad(where + "/profile/" + key, "is missing or not an array");
+      for (std::size_t k = 0; k < v.size(); ++k) {
+        if (!v[k].is_number() || !std::isfinite(v[k].get<double>()) || (column != &p.height_m && v[k].get<double>() < 0)) {
+          throw bad(where + "/profile/" + key + "/" + std::to_string(k), "is not a finite number >= 0");
+        }
+        column->push_back(v[k].get<double>());
+      }
+    }
+    if (p.packing_fraction.size() != p.height_m.size() || p.error.size() != p.height_m.size()) {
+      throw bad(where + "/profile", "has columns of different lengths");
+    }
+    p.blocks = run.value("blocks_averaged", 0);
+    ref.profiles.emplace_back(run["case"].get<std::string>(), std::move(p));
+  }
+  return ref;
+}
+
 // The scene's alpha (lab block), the default case when neither --alpha nor --case is given.
 double scene_alpha(const Scene& scene, const std::string& path) {
   const double alpha = choose_scale_variables(scene).values.alpha;
@@ -245,6 +306,19 @@ void run_simulate(const SimulateArgs& a) {
   std::vector<Case> cases =
       cases_of(a, a.alphas.empty() && a.cases.empty() ? scene_alpha(scene, a.scene) : 1.0);
   const bool export_only = !a.export_dir.empty();
+  std::optional<ReferenceRuns> reference;
+  if (!a.compare_with.empty()) {
+    if (export_only) throw InputError("--compare-with needs a run: it cannot be combined with --export");
+    reference = read_reference_runs(a.compare_with);
+    bool any = false;
+    for (const Case& c : cases) any = any || reference->find(c.label) != nullptr;
+    if (!any) {
+      std::string have;
+      for (const auto& [l, p] : reference->profiles) have += (have.empty() ? "" : ", ") + l;
+      throw InputError("--compare-with = " + a.compare_with + ": none of its cases (" + have +
+                       ") is run here; the original is always run");
+    }
+  }
   const std::string root = export_only ? a.export_dir : (a.workdir.empty() ? "simulate-" + name : a.workdir);
   write_deck(LammpsDeck{}, root);  // creates the directory (empty deck files are overwritten below)
   std::remove((root + "/" + kDeckInput).c_str());
@@ -322,6 +396,21 @@ void run_simulate(const SimulateArgs& a) {
   const CaseResult& original = results.front();
   std::vector<ProfileComparison> comparisons;
   for (std::size_t i = 1; i < results.size(); ++i) comparisons.push_back(compare_profiles(results[i].profile, original.profile));
+  // Against --compare-with, case by case (nullopt: the reference has no such case).
+  std::vector<std::optional<ProfileComparison>> vs_reference(results.size());
+  if (reference) {
+    for (std::size_t i = 0; i < results.size(); ++i) {
+      if (const DensityProfile* p = reference->find(results[i].spec.label)) {
+        try {
+          vs_reference[i] = compare_profiles(results[i].profile, *p);
+        } catch (const InputError& e) {
+          // After the runs, a mismatch must not cost their results: say so and go on.
+          std::cerr << "simulate: warning: --compare-with = " << reference->path << ": case " << results[i].spec.label
+                    << " not compared: " << e.what() << " (the same scene and profile bins are needed)\n";
+        }
+      }
+    }
+  }
 
   const std::string svg_path = a.svg.empty() ? root + "/profiles.svg" : a.svg;
   write_file_atomically(svg_path, svg_plot("Density profiles, " + name + " (heights / alpha)", results));
@@ -361,8 +450,10 @@ void run_simulate(const SimulateArgs& a) {
                              {"drift", r.profile.flow_speed_drift_m_s},
                              {"drift_error", r.profile.flow_speed_drift_error_m_s}};
       if (i > 0) j["vs_original"] = comparison_json(comparisons[i - 1]);
+      if (vs_reference[i]) j["vs_reference"] = comparison_json(*vs_reference[i]);
       doc["runs"].push_back(j);
     }
+    if (reference) doc["reference"] = {{"file", reference->path}, {"ranks", reference->ranks}};
     print_json(doc);
     return;
   }
@@ -384,6 +475,18 @@ void run_simulate(const SimulateArgs& a) {
     std::printf("  %-20s %8d %12.1f %9.4f %10.4f %10.4f %10.4f %10.2f %9s %7s\n", r.spec.label.c_str(),
                 r.profile.blocks, r.run.wall_time_s, c.max_abs_difference, c.error_at_max, c.rms_difference,
                 c.rms_error, c.chi2_per_bin, drift.c_str(), c.agree ? "yes" : "NO");
+  }
+  if (reference) {
+    std::cout << "\n  Against " << reference->path << " (" << reference->ranks << " rank(s)), case by case:\n";
+    std::printf("  %-20s %8s %9s %10s %10s %10s %10s %7s\n", "case", "blocks", "max |d|", "err@max", "rms d", "rms err",
+                "chi2/bin", "agree");
+    for (std::size_t i = 0; i < results.size(); ++i) {
+      if (!vs_reference[i]) continue;
+      const ProfileComparison& c = *vs_reference[i];
+      std::printf("  %-20s %8d %9.4f %10.4f %10.4f %10.4f %10.2f %7s\n", results[i].spec.label.c_str(),
+                  results[i].profile.blocks, c.max_abs_difference, c.error_at_max, c.rms_difference, c.rms_error,
+                  c.chi2_per_bin, c.agree ? "yes" : "NO");
+    }
   }
   std::cout << "\n  (v drift: change of the mean flow speed [m/s, original units] over the averaging window,\n"
                "   last third minus first third; many errors means no steady state yet)\n"
@@ -420,6 +523,10 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--lmp", args->lmp, "LAMMPS executable")->capture_default_str();
   cmd->add_option("--size-classes", args->size_classes, "atom types for the radius distribution, in [1, 64]");
   cmd->add_option("--steps-per-collision", args->steps_per_collision, "timestep = collision duration / this, >= 5");
+  cmd->add_option("--compare-with", args->compare_with,
+                  "also compare each case with the same case of this earlier `simulate --json` output\n"
+                  "(e.g. another rank count or a cluster run): key vs_reference")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--db", args->db.db, "user materials database (see grainscale materials --help)");
   cmd->add_flag("--json", args->json, "print one JSON document on stdout instead of a table");
   cmd->callback([args] { run_simulate(*args); });

@@ -12,6 +12,7 @@
 #include "grainscale/materials.hpp"
 #include "material_table.hpp"
 #include "grainscale/numeric_format.hpp"
+#include "json_checked.hpp"
 
 namespace grainscale {
 namespace {
@@ -230,7 +231,9 @@ std::vector<Material> parse_materials_json(const std::string& text, const std::s
                                            std::vector<std::string>* row_labels) {
   json doc;
   try {
-    doc = json::parse(text);
+    doc = detail::parse_json_checked(text);
+  } catch (const InputError& e) {  // a duplicate key, named by its pointer
+    throw InputError(file_label + ": " + e.what());
   } catch (const json::parse_error& e) {
     throw InputError(file_label + ": not valid JSON: " + e.what());
   } catch (const json::out_of_range& e) {  // a number that overflows a double (9e999)

@@ -13,6 +13,7 @@
 #include "grainscale/error.hpp"
 #include "grainscale/units.hpp"
 #include "grainscale/numeric_format.hpp"
+#include "json_checked.hpp"
 
 namespace grainscale {
 
@@ -303,15 +304,7 @@ void Scene::validate() const {
 // ---------------------------------------------------------------------------------------------
 namespace {
 
-std::string escape_key(const std::string& key) {
-  std::string out;
-  for (char c : key) {
-    if (c == '~') out += "~0";
-    else if (c == '/') out += "~1";
-    else out += c;
-  }
-  return out;
-}
+std::string escape_key(const std::string& key) { return detail::json_pointer_escape(key); }
 
 std::string child(const std::string& pointer, const std::string& key) {
   return pointer + "/" + escape_key(key);
@@ -331,49 +324,6 @@ std::string type_of(const json& v) {
   if (v.is_array()) return "an array";
   return "an object";
 }
-
-// Rejects duplicate keys while parsing (nlohmann keeps the last silently) and names their pointer.
-class DuplicateKeyCheck {
- public:
-  bool operator()(int, json::parse_event_t event, json& parsed) {
-    switch (event) {
-      case json::parse_event_t::object_start: frames_.push_back({false, 0, "", {}}); break;
-      case json::parse_event_t::array_start: frames_.push_back({true, 0, "", {}}); break;
-      case json::parse_event_t::key: {
-        Frame& f = frames_.back();
-        f.key = parsed.get<std::string>();
-        if (!f.keys.insert(f.key).second) {
-          throw InputError(pointer() + ": duplicate key \"" + f.key + "\" (every key may appear once)");
-        }
-        break;
-      }
-      case json::parse_event_t::object_end:
-      case json::parse_event_t::array_end:
-        frames_.pop_back();
-        advance();
-        break;
-      case json::parse_event_t::value: advance(); break;
-    }
-    return true;
-  }
-
- private:
-  struct Frame {
-    bool array;
-    std::size_t index;
-    std::string key;
-    std::set<std::string> keys;
-  };
-  void advance() {
-    if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
-  }
-  std::string pointer() const {
-    std::string p;
-    for (const Frame& f : frames_) p += f.array ? "/" + std::to_string(f.index) : "/" + escape_key(f.key);
-    return p;
-  }
-  std::vector<Frame> frames_;
-};
 
 class Reader {
  public:
@@ -815,7 +765,7 @@ Scene parse_scene(const std::string& text, const MaterialResolver& resolver, con
   try {
     json doc;
     try {
-      doc = json::parse(text, DuplicateKeyCheck{});
+      doc = detail::parse_json_checked(text);
     } catch (const json::parse_error& e) {
       // nlohmann's message already names the line and column; drop its "[json.exception...]" tag.
       std::string what = e.what();

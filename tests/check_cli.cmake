@@ -11,6 +11,10 @@
 #                            the text (e.g. the user database still holds exactly the seed row)
 # An expect file holds one fragment per non-empty line; each must occur in stdout or stderr. A
 # first line "exit N" sets the expected exit code instead of EXPECT_RC.
+# The project's policies (CMP0053 NEW above all: under the old rules "@INPUTS@" in a quoted
+# argument is itself expanded as a variable reference, so the placeholder was never replaced).
+cmake_minimum_required(VERSION 3.25)
+
 function(grainscale_fill_placeholders var text)
   string(REPLACE "@DIR@" "${SCRATCH}" text "${text}")
   string(REPLACE "@INPUTS@" "${INPUTS}" text "${text}")

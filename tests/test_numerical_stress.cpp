@@ -17,6 +17,8 @@
 #include "grainscale/collision.hpp"
 #include "grainscale/contact.hpp"
 #include "grainscale/error.hpp"
+#include "grainscale/materials.hpp"
+#include "grainscale/matcher.hpp"
 #include "grainscale/similarity.hpp"
 
 using namespace grainscale;
@@ -252,9 +254,76 @@ TEST_CASE("stress: extreme collide and scale calls through the CLI exit 0 or 2, 
   }
 }
 
-// HOOK(match): `grainscale match` (the substitute search, DESIGN.md §4) is being written on another
-// branch. When it lands, add a TEST_CASE here that samples scenes as in the scale stress test
-// above, runs the matcher on each (library entry point and a few `grainscale match ... --json`
-// CLI calls), and checks the same contract: finite mismatches or an InputError, every collision
-// solve within CollisionOptions::max_steps or reported, restitutions in [0, 1], each call within
-// kMaxSecondsPerCall times the number of candidates.
+// The substitute search over sampled scenes: every candidate's optimum is finite, every
+// restitution of the comparison in [0, 1], the ranking complete, and each call bounded; or the
+// scene is rejected with an InputError. Candidates: the shipped glasses (a handful of rows), so
+// the test stays short; the contract does not depend on which rows.
+TEST_CASE("stress: match (substitute search) over wide parameter ranges stays finite and bounded") {
+  Sampler sample(2026);
+  const MaterialDatabase db;
+  MatchOptions options;
+  options.category = "glass";
+  options.speed_samples = 3;
+  int matched = 0, rejected = 0, candidates = 0;
+  for (int i = 0; i < 12; ++i) {
+    Scene scene;
+    scene.name = "match stress " + std::to_string(i);
+    scene.effects = {Effect::gravity, Effect::hertz, Effect::viscoelastic};
+    scene.gravity_m_s2 = 9.81;
+    const ElasticMaterial m = sample.material();
+    scene.particles.name = "particle material";
+    scene.particles.youngs_modulus_pa = m.youngs_modulus_pa;
+    scene.particles.poisson_ratio = m.poisson_ratio;
+    scene.particles.density_kg_m3 = m.density_kg_m3;
+    scene.particles.damping_s = m.damping_s;
+    scene.particle_radius_m = sample.log_uniform(1e-6, 10.0);
+    const double g1 = sample.log_uniform(1e-6, 1e2), g2 = sample.log_uniform(1e-6, 1e2);
+    scene.impact_speeds = SpeedRange{std::min(g1, g2), std::max(g1, g2)};
+    scene.lengths = {{"system", *scene.particle_radius_m * sample.log_uniform(1.0, 1e6)}};
+    scene.observation_times_s = {sample.log_uniform(1e-6, 1e6)};
+    scene.lab.alpha = sample.log_uniform(1e-3, 1e3);
+    INFO("scene " << i << ": " << describe(m) << " R=" << *scene.particle_radius_m << " alpha=" << *scene.lab.alpha
+                  << " speeds " << scene.impact_speeds->min_m_s << ".." << scene.impact_speeds->max_m_s);
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      scene.validate();
+      const MatchResult result = match_materials(scene, db, options);
+      ++matched;
+      REQUIRE(!result.candidates.empty());
+      for (std::size_t k = 0; k < result.candidates.size(); ++k) {
+        const CandidateMatch& c = result.candidates[k];
+        INFO("candidate " << c.material.name);
+        ++candidates;
+        CHECK(c.rank == static_cast<int>(k) + 1);
+        CHECK(std::isfinite(c.objective));
+        CHECK(c.objective >= 0.0);
+        CHECK(std::isfinite(c.scale.alpha));
+        CHECK(std::isfinite(c.scale.time_factor));
+        for (const ConditionMismatch& mm : c.mismatches) {
+          CHECK(std::isfinite(mm.condition.required_value));
+          if (mm.log_ratio) CHECK(std::isfinite(*mm.log_ratio));
+        }
+        if (c.restitution) {
+          CHECK(std::isfinite(c.restitution->max_abs_diff));
+          for (const RestitutionSample& r : c.restitution->samples) {
+            CHECK(r.original_restitution >= 0.0);
+            CHECK(r.original_restitution <= 1.0);
+            CHECK(r.scaled_restitution >= 0.0);
+            CHECK(r.scaled_restitution <= 1.0);
+            CHECK(std::isfinite(r.original_duration_s));
+            CHECK(std::isfinite(r.scaled_duration_s));
+          }
+        }
+      }
+    } catch (const InputError& e) {
+      ++rejected;
+      WARN("scene " << i << " rejected: " << e.what());
+      CHECK(std::string(e.what()).size() > 10);
+    }
+    // One optimisation and a few collision solves per candidate.
+    CHECK(seconds_since(start) < kMaxSecondsPerCall * 10);
+  }
+  WARN("match stress: " << matched << " scenes matched (" << candidates << " candidates), " << rejected
+                        << " rejected");
+  CHECK(matched > 6);
+}

@@ -128,3 +128,57 @@ TEST_CASE("simulate: correct alpha = 16 collapses onto the original, naive alpha
   std::ifstream svg(doc["svg"].get<std::string>());
   CHECK(svg.good());
 }
+
+// --compare-with: the same deck on the same rank count is deterministic, so a run compared with
+// its own earlier output must match bin for bin (difference exactly 0); and a reference that
+// cannot be compared is rejected before anything runs. ~10 s: 100 particles, 4 s, naive 49.
+TEST_CASE("simulate --compare-with compares each case with an earlier run's output", "[simulate][lammps][cli]") {
+  REQUIRE(!grainscale::find_executable("lmp").empty());
+  const std::string dir = grainscale::test::fresh_directory("simulate_compare");
+  const std::string common = "simulate '" + kScene + "' --case naive:49 --duration 4 --json --workdir '" + dir + "/w'";
+  const Run first = cli(common, dir);
+  INFO(first.err);
+  REQUIRE(first.exit_code == 0);
+  std::ofstream(dir + "/first.json") << first.out;
+
+  const Run second = cli(common + " --compare-with '" + dir + "/first.json'", dir);
+  INFO(second.err);
+  REQUIRE(second.exit_code == 0);
+  const auto doc = nlohmann::json::parse(second.out);
+  CHECK(doc["reference"]["file"] == dir + "/first.json");
+  CHECK(doc["reference"]["ranks"] == 1);
+  REQUIRE(doc["runs"].size() == 2);
+  for (const auto& run : doc["runs"]) {
+    INFO(run["case"]);
+    REQUIRE(run.contains("vs_reference"));
+    CHECK(run["vs_reference"]["bins"].get<int>() > 0);
+    CHECK(run["vs_reference"]["max_abs_difference"] == 0.0);
+    CHECK(run["vs_reference"]["chi2_per_bin"] == 0.0);
+    CHECK(run["vs_reference"]["agree_within_error"] == true);
+  }
+
+  // Rejected before any run (exit 2, naming the file and what is wrong).
+  std::ofstream(dir + "/not_json.json") << "{\"runs\": [";
+  Run r = cli(common + " --compare-with '" + dir + "/not_json.json'", dir);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("not_json.json") && Catch::Contains("not valid JSON"));
+  std::ofstream(dir + "/no_runs.json") << "{\"scene\": \"x\"}";
+  r = cli(common + " --compare-with '" + dir + "/no_runs.json'", dir);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("/runs is missing"));
+  auto other = nlohmann::json::parse(first.out);
+  other["runs"][0]["profile"]["error"][1] = "x";
+  std::ofstream(dir + "/bad_value.json") << other.dump();
+  r = cli(common + " --compare-with '" + dir + "/bad_value.json'", dir);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("/runs/0/profile/error/1 is not a finite number"));
+  other = nlohmann::json::parse(first.out);
+  for (auto& run : other["runs"]) run["case"] = "correct alpha=4";
+  std::ofstream(dir + "/no_match.json") << other.dump();
+  r = cli(common + " --compare-with '" + dir + "/no_match.json'", dir);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("none of its cases (correct alpha=4, correct alpha=4) is run here"));
+  r = cli(common + " --compare-with '" + dir + "/first.json' --export '" + dir + "/e'", dir);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("cannot be combined with --export"));
+}
