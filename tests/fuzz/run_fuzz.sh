@@ -15,7 +15,7 @@ set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 seconds=60 jobs=2 workdir="" build="$here/../../build/fuzz" reproducible=0
 # Inputs per target for -r (measured in docs/ROBUSTNESS.md: about 60 s each).
-declare -A RUNS=([scene]=RUNS_SCENE [materials]=RUNS_MATERIALS [units]=RUNS_UNITS [collision]=RUNS_COLLISION)
+declare -A RUNS=([scene]=400000 [materials]=350000 [units]=800000 [collision]=20000)
 while getopts "rt:j:w:b:" opt; do
   case $opt in
     r) reproducible=1 ;; t) seconds=$OPTARG ;; j) jobs=$OPTARG ;; w) workdir=$OPTARG ;; b) build=$OPTARG ;;
