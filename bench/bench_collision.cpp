@@ -16,6 +16,7 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include "grainscale/accuracy.hpp"
 #include "grainscale/collision.hpp"
 
 using namespace grainscale;
@@ -78,24 +79,11 @@ NaiveResult naive_solve(double beta, double rtol) {
   return r;
 }
 
-struct Reference {
-  double restitution, duration;
-};
-
-std::map<std::pair<double, std::string>, Reference> load_reference(const std::string& path) {
-  std::map<std::pair<double, std::string>, Reference> out;
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::string beta, crit, eps, diss, dur;
-    std::getline(ss, beta, ',');
-    std::getline(ss, crit, ',');
-    std::getline(ss, eps, ',');
-    std::getline(ss, diss, ',');
-    std::getline(ss, dur, ',');
-    out[{std::stod(beta), crit}] = {std::stod(eps), std::stod(dur)};
+// The reference rows by (beta, criterion), read with the accuracy module's reader.
+std::map<std::pair<double, std::string>, ReferenceTableRow> load_reference(const std::string& path) {
+  std::map<std::pair<double, std::string>, ReferenceTableRow> out;
+  for (const EndCriterion c : {EndCriterion::overlap, EndCriterion::force}) {
+    for (const ReferenceTableRow& r : read_reference_table(path, c)) out[{r.beta, to_string(c)}] = r;
   }
   return out;
 }

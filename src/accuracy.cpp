@@ -60,14 +60,12 @@ double median_time_us(Fn&& fn, double budget_s) {
   return samples[samples.size() / 2];
 }
 
-struct TableRow {
-  double beta, restitution, duration;
-};
+}  // namespace
 
-std::vector<TableRow> read_table(const std::string& path, EndCriterion criterion) {
-  std::vector<TableRow> rows;
+std::vector<ReferenceTableRow> read_reference_table(const std::string& path, EndCriterion criterion) {
+  std::vector<ReferenceTableRow> rows;
   std::ifstream in(path);
-  if (!in) return rows;
+  if (!in) throw InputError(path + ": cannot read the reference table");
   std::string line;
   std::getline(in, line);  // header
   while (std::getline(in, line)) {
@@ -87,6 +85,8 @@ std::vector<TableRow> read_table(const std::string& path, EndCriterion criterion
   }
   return rows;
 }
+
+namespace {
 
 WorkPrecisionReference make_reference(const WorkPrecisionOptions& o) {
   WorkPrecisionReference ref;
@@ -122,7 +122,7 @@ WorkPrecisionReference make_reference(const WorkPrecisionOptions& o) {
     }
   }
   if (!o.reference_table_csv.empty()) {
-    for (const TableRow& row : read_table(o.reference_table_csv, o.criterion)) {
+    for (const ReferenceTableRow& row : read_reference_table(o.reference_table_csv, o.criterion)) {
       for (std::size_t i = 0; i < o.betas.size(); ++i) {
         if (row.beta != o.betas[i]) continue;
         ++ref.table_rows_matched;

@@ -19,6 +19,7 @@
 
 #include "grainscale/error.hpp"
 #include "grainscale/materials.hpp"
+#include "material_fixtures.hpp"
 #include "temp_dir.hpp"
 
 using namespace grainscale;
@@ -26,29 +27,9 @@ using grainscale::test::TempDir;
 
 namespace {
 
-Material sample(const std::string& name) {
-  Material m;
-  m.name = name;
-  m.category = "polymer";
-  m.youngs_modulus_pa = 3.1e9;
-  m.poisson_ratio = 0.37;
-  m.density_kg_m3 = 1190.0;
-  m.source = "test fixture";
-  return m;
-}
-
-MaterialDatabase user_db(const std::string& path, int busy_timeout_ms = 5000) {
-  MaterialDatabaseOptions o;
-  o.user_db_path = path;
-  o.busy_timeout_ms = busy_timeout_ms;
-  return MaterialDatabase(o);
-}
-
-std::size_t user_count(const MaterialDatabase& db) {
-  MaterialFilter f;
-  f.origin = MaterialOrigin::user;
-  return db.list(f).size();
-}
+Material sample(const std::string& name) { return test::sample_material(name); }
+using test::user_count;
+using test::user_db;
 
 // A plain SQLite connection of its own, as another process would have one.
 class RawConnection {

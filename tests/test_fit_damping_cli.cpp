@@ -11,6 +11,7 @@
 #include <string>
 
 #include "restitution_synthetic.hpp"
+#include "cli_runner.hpp"
 #include "temp_dir.hpp"
 
 using grainscale::EndCriterion;
@@ -19,35 +20,11 @@ using nlohmann::json;
 
 namespace {
 
-std::string q(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
+using Run = grainscale::test::CliRun;
+using grainscale::test::slurp;
+std::string q(const std::string& s) { return grainscale::test::shell_quote(s); }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-struct Run {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-Run run(const TempDir& dir, const std::string& args) {
-  const std::string out = dir.file("stdout.txt"), err = dir.file("stderr.txt");
-  const std::string cmd = "cd " + q(dir.path().string()) + " && env -u GRAINSCALE_DB XDG_DATA_HOME=" +
-                          q(dir.file("xdg")) + " " + q(GRAINSCALE_CLI) + " " + args + " >" + q(out) + " 2>" + q(err);
-  const int status = std::system(cmd.c_str());
-  Run r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
+Run run(const TempDir& dir, const std::string& args) { return grainscale::test::run_cli_in(dir, args); }
 
 constexpr double kTrueDamping = 1e-6;
 const char* kSteelFlags = " --youngs 2.06e11 --poisson 0.29 --density 7700 --radius 0.01";

@@ -13,6 +13,7 @@
 #include "grainscale/error.hpp"
 #include "grainscale/materials.hpp"
 #include "sqlite_handles.hpp"
+#include "material_fixtures.hpp"
 #include "temp_dir.hpp"
 
 using namespace grainscale;
@@ -23,29 +24,9 @@ namespace {
 // The paper's source string, exactly as materials_db/README.md requires it.
 const char* kPaperSource = "Kuchling, Physik (1989), as cited by Pöschel et al. 2001";
 
-Material sample(const std::string& name) {
-  Material m;
-  m.name = name;
-  m.category = "polymer";
-  m.youngs_modulus_pa = 3.1e9;
-  m.poisson_ratio = 0.37;
-  m.density_kg_m3 = 1190.0;
-  m.source = "test fixture";
-  return m;
-}
-
-MaterialDatabase user_db(const std::string& path, int busy_timeout_ms = 5000) {
-  MaterialDatabaseOptions o;
-  o.user_db_path = path;
-  o.busy_timeout_ms = busy_timeout_ms;
-  return MaterialDatabase(o);
-}
-
-std::size_t user_count(const MaterialDatabase& db) {
-  MaterialFilter f;
-  f.origin = MaterialOrigin::user;
-  return db.list(f).size();
-}
+Material sample(const std::string& name) { return test::sample_material(name); }
+using test::user_count;
+using test::user_db;
 
 }  // namespace
 

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "sqlite_handles.hpp"
+#include "cli_runner.hpp"
 #include "temp_dir.hpp"
 
 using grainscale::test::TempDir;
@@ -19,36 +20,12 @@ using nlohmann::json;
 
 namespace {
 
-std::string q(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
+using Run = grainscale::test::CliRun;
+using grainscale::test::slurp;
+std::string q(const std::string& s) { return grainscale::test::shell_quote(s); }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-struct Run {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-// Runs `prefix grainscale args` in `cwd`; `args` is already shell-quoted.
 Run run_in(const TempDir& dir, const std::string& args, const std::string& cwd = "", const std::string& prefix = "") {
-  const std::string out = dir.file("stdout.txt"), err = dir.file("stderr.txt");
-  const std::string cmd = "cd " + q(cwd.empty() ? dir.path().string() : cwd) + " && env -u GRAINSCALE_DB XDG_DATA_HOME=" +
-                          q(dir.file("xdg")) + " " + prefix + " " + q(GRAINSCALE_CLI) + " " + args + " >" + q(out) +
-                          " 2>" + q(err);
-  const int status = std::system(cmd.c_str());
-  Run r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
+  return grainscale::test::run_cli_in(dir, args, cwd, prefix);
 }
 
 const char* kAddArgs = " --category polymer --youngs 3.1e9 --poisson 0.37 --density 1190 --source 'test fixture'";

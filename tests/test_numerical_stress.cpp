@@ -66,6 +66,38 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+SceneMaterial scene_material(const std::string& name, const ElasticMaterial& m) {
+  SceneMaterial s;
+  s.name = name;
+  s.youngs_modulus_pa = m.youngs_modulus_pa;
+  s.poisson_ratio = m.poisson_ratio;
+  s.density_kg_m3 = m.density_kg_m3;
+  s.damping_s = m.damping_s;
+  return s;
+}
+
+// A scene with gravity, Hertz contact and viscoelastic damping, every number drawn from wide
+// ranges: material, radius 1e-6..10 m, a wall (with probability `wall_chance`; none drawn when
+// 0), impact speeds in [speed_lo, speed_hi], system length up to 1e6 radii, one observation time
+// 1e-6..1e6 s, alpha 1e-3..1e3. `m` receives the particle material (for messages).
+Scene sampled_scene(Sampler& sample, const std::string& name, double wall_chance, double speed_lo, double speed_hi,
+                    ElasticMaterial& m) {
+  Scene scene;
+  scene.name = name;
+  scene.effects = {Effect::gravity, Effect::hertz, Effect::viscoelastic};
+  scene.gravity_m_s2 = 9.81;
+  m = sample.material();
+  scene.particles = scene_material("particle material", m);
+  scene.particle_radius_m = sample.log_uniform(1e-6, 10.0);
+  if (wall_chance > 0.0 && sample.chance(wall_chance)) scene.wall = scene_material("wall material", sample.material());
+  const double g1 = sample.log_uniform(speed_lo, speed_hi), g2 = sample.log_uniform(speed_lo, speed_hi);
+  scene.impact_speeds = SpeedRange{std::min(g1, g2), std::max(g1, g2)};
+  scene.lengths = {{"system", *scene.particle_radius_m * sample.log_uniform(1.0, 1e6)}};
+  scene.observation_times_s = {sample.log_uniform(1e-6, 1e6)};
+  scene.lab.alpha = sample.log_uniform(1e-3, 1e3);
+  return scene;
+}
+
 // The contract of one collision result.
 void check_collision(const CollisionResult& r) {
   CHECK(r.solver.steps <= kMaxSteps);
@@ -139,32 +171,8 @@ TEST_CASE("stress: scale (similarity engine) over wide parameter ranges stays fi
   options.speed_samples = 2;
   int analysed = 0, rejected = 0;
   for (int i = 0; i < 25; ++i) {
-    Scene scene;
-    scene.name = "stress " + std::to_string(i);
-    scene.effects = {Effect::gravity, Effect::hertz, Effect::viscoelastic};
-    scene.gravity_m_s2 = 9.81;
-    const ElasticMaterial m = sample.material();
-    scene.particles.name = "particle material";
-    scene.particles.youngs_modulus_pa = m.youngs_modulus_pa;
-    scene.particles.poisson_ratio = m.poisson_ratio;
-    scene.particles.density_kg_m3 = m.density_kg_m3;
-    scene.particles.damping_s = m.damping_s;
-    scene.particle_radius_m = sample.log_uniform(1e-6, 10.0);
-    if (sample.chance(0.5)) {
-      const ElasticMaterial w = sample.material();
-      SceneMaterial wall;
-      wall.name = "wall material";
-      wall.youngs_modulus_pa = w.youngs_modulus_pa;
-      wall.poisson_ratio = w.poisson_ratio;
-      wall.density_kg_m3 = w.density_kg_m3;
-      wall.damping_s = w.damping_s;
-      scene.wall = wall;
-    }
-    const double g1 = sample.log_uniform(1e-8, 1e3), g2 = sample.log_uniform(1e-8, 1e3);
-    scene.impact_speeds = SpeedRange{std::min(g1, g2), std::max(g1, g2)};
-    scene.lengths = {{"system", *scene.particle_radius_m * sample.log_uniform(1.0, 1e6)}};
-    scene.observation_times_s = {sample.log_uniform(1e-6, 1e6)};
-    scene.lab.alpha = sample.log_uniform(1e-3, 1e3);
+    ElasticMaterial m;
+    Scene scene = sampled_scene(sample, "stress " + std::to_string(i), 0.5, 1e-8, 1e3, m);
     INFO("scene " << i << ": " << describe(m) << " R=" << *scene.particle_radius_m << " alpha=" << *scene.lab.alpha
                   << " speeds " << scene.impact_speeds->min_m_s << ".." << scene.impact_speeds->max_m_s
                   << (scene.wall ? " with wall" : ""));
@@ -266,22 +274,8 @@ TEST_CASE("stress: match (substitute search) over wide parameter ranges stays fi
   options.speed_samples = 3;
   int matched = 0, rejected = 0, candidates = 0;
   for (int i = 0; i < 12; ++i) {
-    Scene scene;
-    scene.name = "match stress " + std::to_string(i);
-    scene.effects = {Effect::gravity, Effect::hertz, Effect::viscoelastic};
-    scene.gravity_m_s2 = 9.81;
-    const ElasticMaterial m = sample.material();
-    scene.particles.name = "particle material";
-    scene.particles.youngs_modulus_pa = m.youngs_modulus_pa;
-    scene.particles.poisson_ratio = m.poisson_ratio;
-    scene.particles.density_kg_m3 = m.density_kg_m3;
-    scene.particles.damping_s = m.damping_s;
-    scene.particle_radius_m = sample.log_uniform(1e-6, 10.0);
-    const double g1 = sample.log_uniform(1e-6, 1e2), g2 = sample.log_uniform(1e-6, 1e2);
-    scene.impact_speeds = SpeedRange{std::min(g1, g2), std::max(g1, g2)};
-    scene.lengths = {{"system", *scene.particle_radius_m * sample.log_uniform(1.0, 1e6)}};
-    scene.observation_times_s = {sample.log_uniform(1e-6, 1e6)};
-    scene.lab.alpha = sample.log_uniform(1e-3, 1e3);
+    ElasticMaterial m;
+    Scene scene = sampled_scene(sample, "match stress " + std::to_string(i), 0.0, 1e-6, 1e2, m);
     INFO("scene " << i << ": " << describe(m) << " R=" << *scene.particle_radius_m << " alpha=" << *scene.lab.alpha
                   << " speeds " << scene.impact_speeds->min_m_s << ".." << scene.impact_speeds->max_m_s);
     const auto start = std::chrono::steady_clock::now();

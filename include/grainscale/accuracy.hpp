@@ -77,6 +77,16 @@ struct WorkPrecisionStudy {
   double wall_time_s = 0.0;
 };
 
+/// One row of a high-precision reference table.
+struct ReferenceTableRow {
+  double beta = 0.0, restitution = 0.0, duration = 0.0;
+};
+
+/// The rows of `criterion` in a reference CSV (header, then beta, criterion, restitution,
+/// dissipated_fraction, duration, ...: tests/data/collision_reference.csv). Throws InputError
+/// when the file cannot be read or a row is malformed.
+std::vector<ReferenceTableRow> read_reference_table(const std::string& path, EndCriterion criterion);
+
 /// Runs the study. `progress` (may be empty) receives one line per method and setting.
 WorkPrecisionStudy run_work_precision(const WorkPrecisionOptions& options,
                                       const std::function<void(const std::string&)>& progress = {});
