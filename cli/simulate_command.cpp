@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -36,6 +37,7 @@ struct SimulateArgs {
   std::optional<int> size_classes;
   std::optional<double> steps_per_collision;
   std::string compare_with;
+  int seeds = 1;
   bool json = false;
   MaterialDbFlags db;
 };
@@ -110,8 +112,18 @@ std::vector<Case> cases_of(const SimulateArgs& a, double scene_alpha) {
   return out;
 }
 
+// One run of a case: with --seeds N > 1, each case runs N times with seeds s, s+1, ...
+struct Realisation {
+  unsigned long long seed = 1;
+  std::string dir;
+  LammpsDeck deck;
+  LammpsRunResult run;
+  DensityProfile profile;
+};
+
 struct CaseResult {
   Case spec;
+  std::vector<Realisation> realisations;
   ScaleVariables scale;  ///< alpha = time_factor = 1 for the original
   RunOptions options;
   LammpsDeck deck;
@@ -299,6 +311,9 @@ void run_simulate(const SimulateArgs& a) {
     }
     setup.run.steps_per_collision = *a.steps_per_collision;
   }
+  if (a.seeds < 1 || a.seeds > 64) {
+    throw InputError("--seeds = " + std::to_string(a.seeds) + " is out of range: must lie in [1, 64]");
+  }
   if (a.ranks < 1 || a.ranks > 4096) {
     throw InputError("--ranks = " + std::to_string(a.ranks) + " is out of range: must lie in [1, 4096]");
   }
@@ -332,18 +347,36 @@ void run_simulate(const SimulateArgs& a) {
     r.scale = c.original ? ScaleVariables{} : simulation_scale_variables(setup.system, c.alpha);
     const GranularSystem sys = c.original ? setup.system : scale_system(setup.system, r.scale, c.scaling);
     r.options = c.original ? setup.run : scaled_run_options(setup.run, r.scale);
-    r.deck = make_deck(sys, r.options);
     c.dir = root + "/" + dir_name(c);
     r.spec.dir = c.dir;
-    write_deck(r.deck, c.dir);
+    if (a.seeds > 1) {
+      std::error_code ec;
+      std::filesystem::create_directory(c.dir, ec);
+      if (ec) throw Error("cannot create directory " + c.dir + ": " + ec.message());
+    }
+    for (int k = 0; k < a.seeds; ++k) {
+      Realisation z;
+      GranularSystem seeded = sys;
+      seeded.seed = sys.seed + static_cast<unsigned long long>(k);
+      z.seed = seeded.seed;
+      // One run keeps the case directory; several get one sub-directory per seed.
+      z.dir = a.seeds == 1 ? c.dir : c.dir + "/seed_" + std::to_string(z.seed);
+      z.deck = make_deck(seeded, r.options);
+      write_deck(z.deck, z.dir);
+      r.realisations.push_back(std::move(z));
+    }
+    r.deck = r.realisations.front().deck;
     results.push_back(std::move(r));
   }
   if (export_only) {
     std::string script = "#!/bin/sh\n# Runs every deck of this export; each writes " + std::string(kDeckProfile) +
                          " into its directory.\nset -e\ncd \"$(dirname \"$0\")\"\n";
     for (const CaseResult& r : results) {
-      script += "(cd " + dir_name(r.spec) + " && ${MPIRUN:-mpirun -np " + std::to_string(a.ranks) + "} lmp -in " +
-                kDeckInput + " -log " + kDeckLog + ")\n";
+      for (const Realisation& z : r.realisations) {
+        const std::string sub = dir_name(r.spec) + (a.seeds == 1 ? "" : "/seed_" + std::to_string(z.seed));
+        script += "(cd " + sub + " && ${MPIRUN:-mpirun -np " + std::to_string(a.ranks) + "} lmp -in " + kDeckInput +
+                  " -log " + kDeckLog + ")\n";
+      }
     }
     write_file_atomically(root + "/run_all.sh", script);
     if (a.json) {
@@ -351,8 +384,11 @@ void run_simulate(const SimulateArgs& a) {
       doc["export_dir"] = root;
       doc["decks"] = nlohmann::json::array();
       for (const CaseResult& r : results) {
+        nlohmann::json seeds = nlohmann::json::array();
+        for (const Realisation& z : r.realisations) seeds.push_back({{"seed", z.seed}, {"dir", z.dir}});
         doc["decks"].push_back({{"case", r.spec.label},
                                 {"dir", r.spec.dir},
+                                {"seeds", seeds},
                                 {"timestep_s", r.deck.timestep_s},
                                 {"steps", r.deck.steps},
                                 {"size_classes", r.deck.classes.size()},
@@ -375,23 +411,33 @@ void run_simulate(const SimulateArgs& a) {
   runner.ranks = a.ranks;
   runner.lmp = a.lmp;
   for (CaseResult& r : results) {
-    int last_decile = -1;
-    runner.progress = [&](double f) {
-      const int decile = static_cast<int>(f * 10.0);
-      if (decile != last_decile) {
-        last_decile = decile;
-        std::cerr << "simulate: [" << r.spec.label << "] " << decile * 10 << " %\n";
-      }
-    };
-    std::cerr << "simulate: [" << r.spec.label << "] " << r.deck.flowing_count << " particles, " << r.deck.steps
-              << " steps of " << short_number(r.deck.timestep_s) << " s on " << a.ranks << " rank(s)\n";
-    r.run = run_lammps(r.spec.dir, r.deck, runner);
+    std::vector<DensityProfile> profiles;
+    for (std::size_t k = 0; k < r.realisations.size(); ++k) {
+      Realisation& z = r.realisations[k];
+      const std::string label = r.spec.label + (a.seeds == 1 ? "" : ", seed " + std::to_string(z.seed) + " (" +
+                                                                     std::to_string(k + 1) + "/" +
+                                                                     std::to_string(a.seeds) + ")");
+      int last_decile = -1;
+      runner.progress = [&](double f) {
+        const int decile = static_cast<int>(f * 10.0);
+        if (decile != last_decile) {
+          last_decile = decile;
+          std::cerr << "simulate: [" << label << "] " << decile * 10 << " %\n";
+        }
+      };
+      std::cerr << "simulate: [" << label << "] " << z.deck.flowing_count << " particles, " << z.deck.steps
+                << " steps of " << short_number(z.deck.timestep_s) << " s on " << a.ranks << " rank(s)\n";
+      z.run = run_lammps(z.dir, z.deck, runner);
+      const long from_step = static_cast<long>(std::floor(r.options.steady_from_s / z.deck.timestep_s + 1e-6));
+      // Back to the original's units: heights / alpha, speeds / (alpha / lambda).
+      z.profile = average_profile(read_profile_blocks(z.dir + "/" + kDeckProfile), from_step, r.options.profile_bin_m,
+                                  1.0 / r.scale.alpha, r.scale.time_factor / r.scale.alpha);
+      r.run.wall_time_s += z.run.wall_time_s;
+      profiles.push_back(z.profile);
+      std::cerr << "simulate: [" << label << "] done in " << short_number(z.run.wall_time_s, 4) << " s\n";
+    }
     r.ran = true;
-    const long from_step = static_cast<long>(std::floor(r.options.steady_from_s / r.deck.timestep_s + 1e-6));
-    // Back to the original's units: heights / alpha, speeds / (alpha / lambda).
-    r.profile = average_profile(read_profile_blocks(r.spec.dir + "/" + kDeckProfile), from_step,
-                                r.options.profile_bin_m, 1.0 / r.scale.alpha, r.scale.time_factor / r.scale.alpha);
-    std::cerr << "simulate: [" << r.spec.label << "] done in " << short_number(r.run.wall_time_s, 4) << " s\n";
+    r.profile = profiles.size() == 1 ? profiles.front() : combine_realisations(profiles);
   }
   const CaseResult& original = results.front();
   std::vector<ProfileComparison> comparisons;
@@ -419,6 +465,7 @@ void run_simulate(const SimulateArgs& a) {
     nlohmann::json doc;
     doc["scene"] = name;
     doc["ranks"] = a.ranks;
+    doc["seeds"] = a.seeds;
     doc["svg"] = svg_path;
     doc["runs"] = nlohmann::json::array();
     for (std::size_t i = 0; i < results.size(); ++i) {
@@ -442,6 +489,14 @@ void run_simulate(const SimulateArgs& a) {
       j["steps"] = r.deck.steps;
       j["wall_time_s"] = r.run.wall_time_s;
       j["blocks_averaged"] = r.profile.blocks;
+      j["realisations"] = nlohmann::json::array();
+      for (const Realisation& z : r.realisations) {
+        j["realisations"].push_back({{"seed", z.seed},
+                                     {"dir", z.dir},
+                                     {"wall_time_s", z.run.wall_time_s},
+                                     {"profile", {{"packing_fraction", z.profile.packing_fraction},
+                                                  {"error", z.profile.error}}}});
+      }
       j["profile"] = {{"height_m", r.profile.height_m},
                       {"packing_fraction", r.profile.packing_fraction},
                       {"error", r.profile.error}};
@@ -457,9 +512,12 @@ void run_simulate(const SimulateArgs& a) {
     print_json(doc);
     return;
   }
-  std::cout << "Scaling verified by simulation (LAMMPS, " << a.ranks << " rank(s)): " << name << "\n"
+  std::cout << "Scaling verified by simulation (LAMMPS, " << a.ranks << " rank(s)"
+            << (a.seeds > 1 ? ", " + std::to_string(a.seeds) + " seeds per case" : std::string()) << "): " << name
+            << "\n"
             << "Profiles: packing fraction against height / alpha; differences against the original with\n"
-            << "the statistical error of block averages.\n\n";
+            << (a.seeds > 1 ? "the statistical error from the scatter between the seeds' runs.\n\n"
+                            : "the statistical error of block averages (one run; --seeds N for independent runs).\n\n");
   std::printf("  %-20s %8s %12s %9s %10s %10s %10s %10s %9s %7s\n", "case", "blocks", "wall time s", "max |d|",
               "err@max", "rms d", "rms err", "chi2/bin", "v drift", "agree");
   for (std::size_t i = 0; i < results.size(); ++i) {
@@ -523,6 +581,10 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--lmp", args->lmp, "LAMMPS executable")->capture_default_str();
   cmd->add_option("--size-classes", args->size_classes, "atom types for the radius distribution, in [1, 64]");
   cmd->add_option("--steps-per-collision", args->steps_per_collision, "timestep = collision duration / this, >= 5");
+  cmd->add_option("--seeds", args->seeds,
+                  "independent runs per case (the scene's seed, seed+1, ...), in [1, 64]; with N > 1 the\n"
+                  "profile is their mean and its error comes from their scatter")
+      ->capture_default_str();
   cmd->add_option("--compare-with", args->compare_with,
                   "also compare each case with the same case of this earlier `simulate --json` output\n"
                   "(e.g. another rank count or a cluster run): key vs_reference")

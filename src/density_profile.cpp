@@ -85,6 +85,53 @@ DensityProfile average_profile(const std::vector<ChunkBlock>& all, long from_ste
   return p;
 }
 
+DensityProfile combine_realisations(const std::vector<DensityProfile>& runs) {
+  if (runs.size() < 2) {
+    throw InputError("combine_realisations needs at least 2 runs, got " + std::to_string(runs.size()));
+  }
+  const std::size_t bins = runs.front().height_m.size();
+  for (std::size_t r = 1; r < runs.size(); ++r) {
+    if (runs[r].height_m.size() != bins || runs[r].packing_fraction.size() != bins || runs[r].error.size() != bins) {
+      throw InputError("realisation " + std::to_string(r) + " has " + std::to_string(runs[r].height_m.size()) +
+                       " bins, the first " + std::to_string(bins));
+    }
+  }
+  const double n = static_cast<double>(runs.size());
+  DensityProfile c;
+  c.realisations = static_cast<int>(runs.size());
+  c.height_m = runs.front().height_m;
+  for (std::size_t k = 0; k < bins; ++k) {
+    double mean = 0.0, within = 0.0;
+    for (const DensityProfile& p : runs) {
+      mean += p.packing_fraction[k];
+      within += p.error[k] * p.error[k];
+    }
+    mean /= n;
+    double scatter = 0.0;
+    for (const DensityProfile& p : runs) scatter += (p.packing_fraction[k] - mean) * (p.packing_fraction[k] - mean);
+    const double between_se = std::sqrt(scatter / (n - 1.0) / n);
+    c.packing_fraction.push_back(mean);
+    c.error.push_back(std::max(between_se, std::sqrt(within) / n));
+  }
+  std::vector<double> height_drifts, speed_drifts;
+  for (const DensityProfile& p : runs) {
+    c.blocks += p.blocks;
+    c.block_flow_speed_m_s.insert(c.block_flow_speed_m_s.end(), p.block_flow_speed_m_s.begin(),
+                                  p.block_flow_speed_m_s.end());
+    c.block_mean_height_m.insert(c.block_mean_height_m.end(), p.block_mean_height_m.begin(),
+                                 p.block_mean_height_m.end());
+    height_drifts.push_back(p.mean_height_drift_m);
+    speed_drifts.push_back(p.flow_speed_drift_m_s);
+  }
+  const MeanError h = mean_error(height_drifts, 0, height_drifts.size());
+  const MeanError v = mean_error(speed_drifts, 0, speed_drifts.size());
+  c.mean_height_drift_m = h.mean;
+  c.mean_height_drift_error_m = h.error;
+  c.flow_speed_drift_m_s = v.mean;
+  c.flow_speed_drift_error_m_s = v.error;
+  return c;
+}
+
 ProfileComparison compare_profiles(const DensityProfile& a, const DensityProfile& b, double threshold) {
   if (a.height_m.size() != b.height_m.size()) {
     throw InputError("profiles have different bins (" + std::to_string(a.height_m.size()) + " and " +

@@ -268,6 +268,44 @@ TEST_CASE("profile comparison: identical profiles agree, shifted ones do not", "
   CHECK(c.chi2_per_bin == Approx(50.0));
 }
 
+// Expected values by hand: the mean of the runs, and the standard error of that mean from their
+// scatter (s / sqrt(N), s the sample standard deviation), or the runs' own errors
+// sqrt(sum e_k^2) / N where that is larger.
+TEST_CASE("realisations combine into their mean with the error from their scatter", "[lammps][profile]") {
+  auto run = [](double phi0, double phi1, double err, std::vector<double> speeds) {
+    DensityProfile p;
+    p.height_m = {0.05, 0.15};
+    p.packing_fraction = {phi0, phi1};
+    p.error = {err, err};
+    p.blocks = static_cast<int>(speeds.size());
+    p.block_flow_speed_m_s = speeds;
+    p.block_mean_height_m = std::vector<double>(speeds.size(), 0.3);
+    p.flow_speed_drift_m_s = speeds.back() - speeds.front();
+    return p;
+  };
+  // Bin 0 scatters (0.70, 0.80, 0.90: s = 0.1); bin 1 does not (0.5 three times).
+  const std::vector<DensityProfile> runs = {run(0.70, 0.5, 0.003, {1.0, 1.2}), run(0.80, 0.5, 0.003, {1.1, 1.1}),
+                                            run(0.90, 0.5, 0.003, {0.9, 1.3})};
+  const DensityProfile c = combine_realisations(runs);
+  CHECK(c.realisations == 3);
+  CHECK(c.blocks == 6);
+  REQUIRE(c.packing_fraction.size() == 2);
+  CHECK(c.packing_fraction[0] == Approx(0.8));
+  CHECK(c.error[0] == Approx(0.1 / std::sqrt(3.0)));
+  CHECK(c.packing_fraction[1] == Approx(0.5));
+  CHECK(c.error[1] == Approx(std::sqrt(3.0) * 0.003 / 3.0));  // no scatter: the runs' own errors
+  CHECK(c.block_flow_speed_m_s == std::vector<double>{1.0, 1.2, 1.1, 1.1, 0.9, 1.3});
+  // Drifts 0.2, 0, 0.4: mean 0.2, standard error 0.2 / sqrt(3).
+  CHECK(c.flow_speed_drift_m_s == Approx(0.2));
+  CHECK(c.flow_speed_drift_error_m_s == Approx(0.2 / std::sqrt(3.0)));
+  CHECK_THROWS_AS(combine_realisations({runs[0]}), InputError);
+  DensityProfile other = runs[1];
+  other.height_m.push_back(0.25);
+  other.packing_fraction.push_back(0.1);
+  other.error.push_back(0.01);
+  CHECK_THROWS_AS(combine_realisations({runs[0], other}), InputError);
+}
+
 namespace {
 
 const char* kSimulationScene = R"({"schema_version": 1, "name": "plane",

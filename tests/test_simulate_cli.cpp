@@ -5,6 +5,7 @@
 
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -181,4 +182,41 @@ TEST_CASE("simulate --compare-with compares each case with an earlier run's outp
   r = cli(common + " --compare-with '" + dir + "/first.json' --export '" + dir + "/e'", dir);
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.err, Catch::Contains("cannot be combined with --export"));
+}
+
+// --seeds: each case runs once per seed (the scene's seed 1, then 2), in its own directory; the
+// profile is the mean of the seeds' profiles (recomputed here from the per-seed output) and its
+// error is at least the scatter's standard error. ~10 s: 100 particles, 3 s, naive 49.
+TEST_CASE("simulate --seeds runs independent realisations and averages them", "[simulate][lammps][cli]") {
+  REQUIRE(!grainscale::find_executable("lmp").empty());
+  const std::string dir = grainscale::test::fresh_directory("simulate_seeds");
+  const Run r = cli("simulate '" + kScene + "' --case naive:49 --duration 3 --seeds 2 --json --workdir '" + dir +
+                        "/w'",
+                    dir);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.err, Catch::Contains("seed 2 (2/2)"));
+  const auto doc = nlohmann::json::parse(r.out);
+  CHECK(doc["seeds"] == 2);
+  for (const auto& run : doc["runs"]) {
+    INFO(run["case"]);
+    REQUIRE(run["realisations"].size() == 2);
+    CHECK(run["realisations"][0]["seed"] == 1);
+    CHECK(run["realisations"][1]["seed"] == 2);
+    CHECK(std::ifstream(run["realisations"][1]["dir"].get<std::string>() + "/" + grainscale::kDeckProfile).good());
+    const auto& p0 = run["realisations"][0]["profile"]["packing_fraction"];
+    const auto& p1 = run["realisations"][1]["profile"]["packing_fraction"];
+    const auto& mean = run["profile"]["packing_fraction"];
+    const auto& err = run["profile"]["error"];
+    REQUIRE(mean.size() == p0.size());
+    bool differ = false;
+    for (std::size_t k = 0; k < mean.size(); ++k) {
+      const double a = p0[k].get<double>(), b = p1[k].get<double>();
+      differ = differ || a != b;
+      CHECK(mean[k].get<double>() == Approx((a + b) / 2).margin(1e-15));
+      // Two runs: s / sqrt(2) = |a - b| / 2.
+      CHECK(err[k].get<double>() >= std::fabs(a - b) / 2 * (1 - 1e-12));
+    }
+    CHECK(differ);  // different seeds, different realisations
+  }
 }

@@ -19,6 +19,8 @@ struct DensityProfile {
   std::vector<double> packing_fraction;  ///< area fraction of the bin (invariant under scaling)
   std::vector<double> error;             ///< standard error of the mean (blocking analysis)
   int blocks = 0;
+  /// Independent runs averaged (combine_realisations); 1 for a single run.
+  int realisations = 1;
   /// Mean flow speed along the plane per block (all bins), rescaled by 1/sqrt(alpha) [m/s].
   std::vector<double> block_flow_speed_m_s;
   /// Mean height of the particles per block (first moment of the profile), rescaled [m].
@@ -33,6 +35,15 @@ struct DensityProfile {
 /// (1/alpha), `speed_scale` speeds (1/sqrt(alpha)). Throws Error with fewer than 2 blocks.
 DensityProfile average_profile(const std::vector<ChunkBlock>& blocks, long from_step,
                                double bin_width_m, double height_scale, double speed_scale);
+
+/// Combines independent realisations of one system (runs that differ only in their random seed):
+/// the mean profile and, per bin, the standard error of that mean from the scatter between the
+/// runs (sample standard deviation / sqrt(N)), never below what the runs' own block errors give
+/// (sqrt(sum e_k^2) / N). A single run's block errors miss fluctuations slower than its window
+/// (docs/simulate.md); the scatter between runs does not. The flow-speed and mean-height block
+/// series are those of all runs in order; the drifts are the runs' mean drift with the error of
+/// that mean. Throws InputError with fewer than 2 runs or bins that differ.
+DensityProfile combine_realisations(const std::vector<DensityProfile>& runs);
 
 struct ProfileComparison {
   int bins = 0;                      ///< bins compared (where either profile is non-empty)
