@@ -2,8 +2,9 @@
 # Installs what is missing (Debian 12 packages only), then configures and builds grainscale.
 # Idempotent: a second run installs nothing and rebuilds only what changed.
 # Usage: scripts/setup.sh [PRESET]   (PRESET: release (default), dev, asan, fuzz)
-# clang, libclang-rt-14-dev (libFuzzer, clang's sanitizer runtimes) and libomp-dev (clang's OpenMP,
-# which Debian's SUNDIALS CMake package requires) are for the asan and fuzz presets.
+# clang, libclang-rt-14-dev (libFuzzer, clang's sanitizer runtimes), libomp-dev (clang's OpenMP,
+# which Debian's SUNDIALS CMake package requires) and llvm (llvm-symbolizer: clang's sanitizers
+# name functions with it, which tests/lsan.supp needs to match) are for the asan and fuzz presets.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 preset=${1:-release}
@@ -13,7 +14,7 @@ packages=(
   libsundials-dev libnlopt-cxx-dev nlohmann-json3-dev libsqlite3-dev sqlite3
   catch2 libcli11-dev libudunits2-dev python3
   lammps
-  clang libclang-rt-14-dev libomp-dev
+  clang libclang-rt-14-dev libomp-dev llvm
 )
 missing=()
 for p in "${packages[@]}"; do
