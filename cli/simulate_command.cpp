@@ -129,7 +129,6 @@ struct CaseResult {
   LammpsDeck deck;
   LammpsRunResult run;
   DensityProfile profile;
-  bool ran = false;
 };
 
 // ---- SVG plot, in the manner of the paper's Fig. 2: packing fraction against height ----------
@@ -436,7 +435,6 @@ void run_simulate(const SimulateArgs& a) {
       profiles.push_back(z.profile);
       std::cerr << "simulate: [" << label << "] done in " << short_number(z.run.wall_time_s, 4) << " s\n";
     }
-    r.ran = true;
     r.profile = profiles.size() == 1 ? profiles.front() : combine_realisations(profiles);
   }
   const CaseResult& original = results.front();
