@@ -596,7 +596,10 @@ std::string plan_markdown(const Plan& p) {
 // SVG and HTML
 // ------------------------------------------------------------------------------------------
 
-std::string xml(const std::string& s) {
+// Control characters and bidirectional overrides made visible first (terminal_text.hpp): XML 1.0
+// forbids most C0 characters, and an override would reorder the displayed text.
+std::string xml(const std::string& raw) {
+  const std::string s = escape_control_characters(raw);
   std::string out;
   for (char c : s) {
     switch (c) {

@@ -11,6 +11,14 @@ void append_hex(std::string& out, const char* prefix, unsigned value) {
   out += buf;
 }
 
+// U+202A-U+202E (E2 80 AA-AE) and U+2066-U+2069 (E2 81 A6-A9), at byte i of a 3-byte sequence.
+bool is_bidi_control(std::string_view text, std::size_t i) {
+  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[i + k]); };
+  if (byte(0) != 0xE2) return false;
+  return (byte(1) == 0x80 && byte(2) >= 0xAA && byte(2) <= 0xAE) ||
+         (byte(1) == 0x81 && byte(2) >= 0xA6 && byte(2) <= 0xA9);
+}
+
 }  // namespace
 
 std::size_t utf8_sequence_length(std::string_view text, std::size_t i) {
@@ -51,6 +59,10 @@ std::string escape_control_characters(std::string_view text) {
     } else if (len == 2 && c == 0xC2 && static_cast<unsigned char>(text[i + 1]) <= 0x9F) {
       append_hex(out, "\\u00", static_cast<unsigned char>(text[i + 1]));  // U+0080..U+009F
       i += 2;
+    } else if (len == 3 && is_bidi_control(text, i)) {
+      append_hex(out, "\\u20", ((static_cast<unsigned char>(text[i + 1]) & 0x03u) << 6) |
+                                    (static_cast<unsigned char>(text[i + 2]) & 0x3Fu));
+      i += 3;
     } else {
       out.append(text, i, len);
       i += len;

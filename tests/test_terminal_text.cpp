@@ -43,6 +43,18 @@ TEST_CASE("escape_control_characters: C0, DEL, C1 and broken UTF-8 escaped; text
   CHECK(escape_control_characters("") == "");
 }
 
+TEST_CASE("escape_control_characters: bidirectional embeddings, overrides and isolates escaped, other U+20xx kept") {
+  // UTF-8 of U+202A..U+202E is E2 80 AA..AE, of U+2066..U+2069 E2 81 A6..A9 (RFC 3629).
+  CHECK(escape_control_characters("steel \xe2\x80\xaelaets") == "steel \\u202elaets");  // RIGHT-TO-LEFT OVERRIDE
+  CHECK(escape_control_characters("\xe2\x80\xaa\xe2\x80\xab\xe2\x80\xac\xe2\x80\xad") == "\\u202a\\u202b\\u202c\\u202d");
+  CHECK(escape_control_characters("\xe2\x81\xa6x\xe2\x81\xa9") == "\\u2066x\\u2069");
+  CHECK(escape_control_characters("\xe2\x81\xa7\xe2\x81\xa8") == "\\u2067\\u2068");
+  // Neighbours stay: U+2029 (E2 80 A9), U+202F (E2 80 AF, narrow no-break space), U+2065 and U+206A.
+  CHECK(escape_control_characters("\xe2\x80\xa9\xe2\x80\xaf\xe2\x81\xa5\xe2\x81\xaa") ==
+        "\xe2\x80\xa9\xe2\x80\xaf\xe2\x81\xa5\xe2\x81\xaa");
+  CHECK(escape_control_characters("\xe2\x80\x93 en dash") == "\xe2\x80\x93 en dash");
+}
+
 TEST_CASE("a scene name and description with ESC, NUL and C1 reach no text output raw; JSON keeps them exactly") {
   TempDir dir;
   nlohmann::json scene = nlohmann::json::parse(grainscale::test::slurp(std::string(GRAINSCALE_EXAMPLES_DIR) + "/steel_spheres.json"));
@@ -60,6 +72,11 @@ TEST_CASE("a scene name and description with ESC, NUL and C1 reach no text outpu
   }
   const auto md = grainscale::test::run_cli_in(dir, "plan " + q(path) + " --format markdown");
   CHECK(md.out.find("described \\x1b[31m in red\\x0d over") != std::string::npos);
+  // HTML (and its inline SVG charts): XML 1.0 forbids C0 characters, so they are escaped there too.
+  const auto html = grainscale::test::run_cli_in(dir, "plan " + q(path) + " --format html");
+  REQUIRE(html.exit_code == 0);
+  CHECK_FALSE(has_raw_control(html.out));
+  CHECK(html.out.find("evil \\x1b]0;pwned\\x07") != std::string::npos);
   const auto json = grainscale::test::run_cli_in(dir, "plan " + q(path) + " --format json");
   REQUIRE(json.exit_code == 0);
   CHECK(nlohmann::json::parse(json.out).at("scene").at("name") == name);
