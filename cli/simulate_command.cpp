@@ -464,6 +464,7 @@ void run_simulate(const SimulateArgs& a) {
       nlohmann::json doc;
       doc["export_dir"] = root;
       doc["criterion"] = to_string(setup.run.criterion);
+      doc["warnings"] = setup.warnings;  // what the LAMMPS model leaves out (lammps_model_warnings)
       doc["decks"] = nlohmann::json::array();
       for (const CaseResult& r : results) {
         nlohmann::json seeds = nlohmann::json::array();
@@ -486,6 +487,7 @@ void run_simulate(const SimulateArgs& a) {
         std::cout << "  " << r.spec.dir << "  (" << r.deck.steps << " steps of " << short_number(r.deck.timestep_s)
                   << " s)\n    binning: " << binning_summary(r.deck) << "\n";
       }
+      for (const std::string& w : setup.warnings) std::cout << "  warning: " << w << "\n";
     }
     return;
   }
@@ -547,6 +549,7 @@ void run_simulate(const SimulateArgs& a) {
     doc["ranks"] = a.ranks;
     doc["seeds"] = a.seeds;
     doc["svg"] = svg_path;
+    doc["warnings"] = setup.warnings;  // what the LAMMPS model leaves out (lammps_model_warnings)
     doc["runs"] = nlohmann::json::array();
     for (std::size_t i = 0; i < results.size(); ++i) {
       const CaseResult& r = results[i];
@@ -633,6 +636,7 @@ void run_simulate(const SimulateArgs& a) {
     std::cout << "  binning (" << r.spec.label << "): " << binning_summary(r.deck) << "\n";
     for (const std::string& n : r.deck.notes) std::cout << "  note (" << r.spec.label << "): " << n << "\n";
   }
+  for (const std::string& w : setup.warnings) std::cout << "  warning: " << w << "\n";
 }
 
 }  // namespace

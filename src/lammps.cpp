@@ -22,6 +22,7 @@
 #include "grainscale/error.hpp"
 #include "grainscale/numeric_format.hpp"
 #include "grainscale/file_output.hpp"
+#include "grainscale/limits.hpp"
 #include "signal_cleanup.hpp"
 
 namespace grainscale {
@@ -199,18 +200,8 @@ std::string error_line_of_log(const std::string& log) {
 }  // namespace
 
 Effect lammps_effect_from_string(const std::string& name, const std::string& field) {
-  for (Effect e : {Effect::gravity, Effect::hertz, Effect::viscoelastic, Effect::coulomb_friction,
-                   Effect::rolling_friction, Effect::cohesion_jkr}) {
-    if (name == to_string(e)) return e;
-  }
-  if (name == "stokes_drag" || name == "buoyancy") {
-    throw InputError(field + " = \"" + name +
-                     "\": this effect cannot be simulated with LAMMPS' pair_style granular here; "
-                     "allowed: gravity, hertz, viscoelastic, coulomb_friction, rolling_friction, cohesion_jkr");
-  }
-  throw InputError(field + " = \"" + name +
-                   "\" is not an effect; allowed: gravity, hertz, viscoelastic, coulomb_friction, "
-                   "rolling_friction, cohesion_jkr");
+  if (const std::optional<Effect> e = effect_from_string(name)) return *e;
+  throw InputError(field + " = \"" + name + "\" is not an effect; allowed: " + effect_names());
 }
 
 const char* to_string(Scaling s) { return s == Scaling::correct ? "correct" : "naive"; }
@@ -238,6 +229,19 @@ void GranularSystem::validate() const {
   require(std::isfinite(length_m) && length_m > 0, "length", length_m, "must be a finite number > 0 m");
   require(std::isfinite(height_m) && height_m > 0, "height", height_m, "must be a finite number > 0 m");
   for (double g : gravity_m_s2) require(std::isfinite(g), "gravity", g, "must be finite");
+  if (effects.count(Effect::stokes_drag)) {
+    require(std::isfinite(fluid.viscosity_pa_s) && fluid.viscosity_pa_s > 0, "fluid.viscosity", fluid.viscosity_pa_s,
+            "must be a finite number > 0 Pa s (stokes_drag)");
+  }
+  if (effects.count(Effect::buoyancy)) {
+    if (!effects.count(Effect::gravity)) {
+      throw InputError("effects: \"buoyancy\" needs \"gravity\": it is the reduced gravity (1 - rho_f/rho_p) g");
+    }
+    require(std::isfinite(fluid.density_kg_m3) && fluid.density_kg_m3 > 0 && fluid.density_kg_m3 < m.density_kg_m3,
+            "fluid.density", fluid.density_kg_m3,
+            "must lie in (0, particle density = " + num(m.density_kg_m3) +
+                " kg/m^3) (buoyancy; lighter particles would rise out of the open box)");
+  }
   if (base == BaseKind::rough) {
     require(std::isfinite(base_radius_m) && base_radius_m > 0, "base_radius", base_radius_m,
             "must be a finite number > 0 m for a rough base");
@@ -276,6 +280,12 @@ Scene similarity_view(const GranularSystem& s) {
   if (has(s, Effect::coulomb_friction)) m.friction = s.material.friction_coefficient;
   if (has(s, Effect::rolling_friction)) m.rolling_friction = s.material.rolling_friction_coefficient;
   if (has(s, Effect::cohesion_jkr)) m.surface_energy_j_m2 = s.material.surface_energy_j_m2;
+  if (has(s, Effect::stokes_drag) || has(s, Effect::buoyancy)) {
+    Fluid f;
+    if (has(s, Effect::stokes_drag)) f.viscosity_pa_s = s.fluid.viscosity_pa_s;
+    if (has(s, Effect::buoyancy)) f.density_kg_m3 = s.fluid.density_kg_m3;
+    scene.fluid = f;
+  }
   return scene;
 }
 
@@ -331,6 +341,12 @@ GranularSystem scale_system(const GranularSystem& s, const ScaleVariables& v, Sc
     if (ideal.friction) t.material.friction_coefficient = *ideal.friction;
     if (ideal.rolling_friction) t.material.rolling_friction_coefficient = *ideal.rolling_friction;
     if (ideal.surface_energy_j_m2) t.material.surface_energy_j_m2 = *ideal.surface_energy_j_m2;
+    if (view.fluid) {
+      // mu and rho_f as the similarity engine requires them around the scaled particles.
+      const Fluid fluid = ideal_scaled_fluid(*view.fluid, conditions, ideal.density_kg_m3);
+      if (fluid.viscosity_pa_s) t.fluid.viscosity_pa_s = *fluid.viscosity_pa_s;
+      if (fluid.density_kg_m3) t.fluid.density_kg_m3 = *fluid.density_kg_m3;
+    }
   }
   std::ostringstream label;
   label << to_string(scaling) << " alpha=" << num(alpha);
@@ -385,6 +401,34 @@ bool same_material(const SceneMaterial& a, const SceneMaterial& b) {
 
 }  // namespace
 
+std::vector<std::string> lammps_model_warnings(const GranularSystem& s) {
+  std::vector<std::string> out;
+  if (!has(s, Effect::stokes_drag) && !has(s, Effect::buoyancy)) return out;
+  out.push_back(
+      "the LAMMPS fluid model is a fluid at rest acting on each sphere alone: Stokes drag -6 pi mu R v on its "
+      "translation (fix viscous) and the reduced gravity (1 - rho_f/rho_p) g; it leaves out rotational drag, "
+      "fluid flow (no hindered settling, no backflow of a settling column), added mass, lubrication between "
+      "approaching surfaces and the Basset history force (docs/simulate.md)");
+  if (has(s, Effect::stokes_drag) && has(s, Effect::buoyancy)) {
+    double rmax = s.mean_radius_m * (1.0 + s.radius_spread);
+    if (!s.spheres.empty()) {
+      rmax = 0.0;
+      for (const PlacedSphere& p : s.spheres) rmax = std::max(rmax, p.radius_m);
+    }
+    const double g = std::hypot(s.gravity_m_s2[0], s.gravity_m_s2[1]);
+    const double v = stokes_terminal_speed_m_s(s.material.density_kg_m3, s.fluid.density_kg_m3,
+                                               s.fluid.viscosity_pa_s, rmax, g);
+    const double re = particle_reynolds_number(s.fluid.density_kg_m3, v, 2.0 * rmax, s.fluid.viscosity_pa_s);
+    const double error = stokes_drag_relative_error(re);
+    if (error > 0.01) {
+      out.push_back("particle Reynolds number " + num(re) + " at the Stokes terminal speed " + num(v) +
+                    " m/s of the largest spheres (R = " + num(rmax) + " m): Stokes' law underestimates the drag by " +
+                    num(100.0 * error) + " % (Schiller-Naumann, docs/limits.md)");
+    }
+  }
+  return out;
+}
+
 LammpsSetup lammps_setup(const Scene& scene) {
   if (!scene.simulation) {
     throw InputError("/simulation: missing: grainscale simulate needs a simulation block (docs/scene.md)");
@@ -418,6 +462,16 @@ LammpsSetup lammps_setup(const Scene& scene) {
   s.material.friction_coefficient = m.friction.value_or(0.0);
   s.material.rolling_friction_coefficient = m.rolling_friction.value_or(0.0);
   s.material.surface_energy_j_m2 = m.surface_energy_j_m2.value_or(0.0);
+  if (scene.fluid) {
+    s.fluid.viscosity_pa_s = scene.fluid->viscosity_pa_s.value_or(0.0);
+    s.fluid.density_kg_m3 = scene.fluid->density_kg_m3.value_or(0.0);
+    if (s.effects.count(Effect::buoyancy) && !(s.fluid.density_kg_m3 < s.material.density_kg_m3)) {
+      throw InputError("/fluid/density = " + num(s.fluid.density_kg_m3) +
+                       " kg/m^3 is out of range: must be below the particle density " +
+                       num(s.material.density_kg_m3) +
+                       " kg/m^3 for grainscale simulate (buoyant particles would rise out of the open box)");
+    }
+  }
   // Box frame: x down the slope, y normal to the plane.
   const double g = scene.gravity_m_s2.value_or(0.0);
   s.gravity_m_s2 = {g * std::sin(sim.slope_rad), -g * std::cos(sim.slope_rad)};
@@ -449,8 +503,69 @@ LammpsSetup lammps_setup(const Scene& scene) {
   }
   s.validate();
   o.validate();
+  setup.warnings = lammps_model_warnings(s);
   return setup;
 }
+
+namespace {
+
+// --- stokes_drag and buoyancy (docs/simulate.md "Drag and buoyancy") ----------------------------
+// Kept in one block: make_deck calls these and writes nothing for a fluid effect it does not list.
+
+// (1 - rho_f/rho_p) with buoyancy, else 1: fix gravity then gives the reduced gravity. The system
+// has one particle material, so one density: a per-type reduced gravity is never needed.
+double buoyancy_factor(const GranularSystem& s) {
+  return has(s, Effect::buoyancy) ? 1.0 - s.fluid.density_kg_m3 / s.material.density_kg_m3 : 1.0;
+}
+
+// The drag relaxation time m/gamma = 2 rho R^2 / (9 mu) of the smallest sphere (infinite without
+// stokes_drag). LAMMPS' velocity Verlet updates the half-step velocities of F = -gamma v like
+// explicit Euler (docs/simulate.md): stable for dt < 2 tau, so the timestep must resolve it.
+double drag_relaxation_time_s(const GranularSystem& s, double rmin) {
+  if (!has(s, Effect::stokes_drag)) return std::numeric_limits<double>::infinity();
+  return 2.0 * s.material.density_kg_m3 * rmin * rmin / (9.0 * s.fluid.viscosity_pa_s);
+}
+
+// The radius each class's gamma uses: the middle of its spheres' smallest and largest radius, so
+// exactly their radius when they share one (snapped classes; explicit spheres of distinct radii
+// in distinct classes); an empty class uses its centre. Index = type - 1.
+std::vector<double> drag_radii(const LammpsDeck& deck, const std::vector<Atom>& atoms) {
+  const std::size_t K = deck.classes.size();
+  std::vector<double> lo(K, std::numeric_limits<double>::infinity()), hi(K, 0.0), out(K);
+  for (const Atom& a : atoms) {
+    if (a.type < 1 || static_cast<std::size_t>(a.type) > K) continue;  // the rough base
+    lo[static_cast<std::size_t>(a.type - 1)] = std::min(lo[static_cast<std::size_t>(a.type - 1)], a.radius);
+    hi[static_cast<std::size_t>(a.type - 1)] = std::max(hi[static_cast<std::size_t>(a.type - 1)], a.radius);
+  }
+  for (std::size_t c = 0; c < K; ++c) {
+    out[c] = hi[c] > 0.0 ? 0.5 * (lo[c] + hi[c]) : 0.5 * (deck.classes[c].radius_min_m + deck.classes[c].radius_max_m);
+  }
+  return out;
+}
+
+// `fix viscous` (F = -gamma v per atom, gamma = gamma_one * scale of its type) with
+// gamma_one = 6 pi mu and one `scale TYPE R` per size class: gamma = 6 pi mu R exactly per class.
+// The rough base is frozen and not in the group `flow`. A comment line for buoyancy.
+void write_fluid_fixes(std::ostream& in, const GranularSystem& s, const LammpsDeck& deck,
+                       const std::vector<Atom>& atoms, double steps_per_collision) {
+  if (has(s, Effect::buoyancy)) {
+    in << "# buoyancy: fix gravity carries the reduced gravity (1 - rho_f/rho_p) g, rho_f = "
+       << s.fluid.density_kg_m3 << " kg/m^3, rho_p = " << s.material.density_kg_m3 << " kg/m^3\n";
+  }
+  if (!has(s, Effect::stokes_drag)) return;
+  in << "# stokes_drag: F = -6 pi mu R v, mu = " << s.fluid.viscosity_pa_s
+     << " Pa s: gamma_one = 6 pi mu [N s/m per m of radius], scale per size class = its radius [m]\n"
+     << "fix drag flow viscous " << 6.0 * kPi * s.fluid.viscosity_pa_s;
+  const std::vector<double> radii = drag_radii(deck, atoms);
+  for (const SizeClass& c : deck.classes) in << " scale " << c.type << ' ' << radii[static_cast<std::size_t>(c.type - 1)];
+  in << "\n";
+  if (deck.timestep_s < deck.shortest_collision_s / steps_per_collision) {
+    in << "# timestep = the drag relaxation time m/gamma of the smallest sphere / " << steps_per_collision
+       << " (shorter than the collision above)\n";
+  }
+}
+
+}  // namespace
 
 LammpsDeck make_deck(const GranularSystem& s, const RunOptions& o) {
   s.validate();
@@ -601,6 +716,13 @@ LammpsDeck make_deck(const GranularSystem& s, const RunOptions& o) {
     }
     deck.shortest_collision_s = shortest;
     deck.timestep_s = shortest / o.steps_per_collision;
+    const double tau_drag = drag_relaxation_time_s(s, rmin);
+    if (tau_drag / o.steps_per_collision < deck.timestep_s) {
+      deck.timestep_s = tau_drag / o.steps_per_collision;
+      deck.notes.push_back("stokes_drag: the timestep is the drag relaxation time of the smallest sphere (" +
+                           num(tau_drag) + " s) / " + num(o.steps_per_collision) +
+                           ", shorter than the collision's");
+    }
   }
   deck.sample_steps = std::max(1L, std::lround(o.sample_s / deck.timestep_s));
   const long nrepeat = std::max(1L, std::lround(o.block_s / deck.timestep_s / deck.sample_steps));
@@ -690,10 +812,11 @@ LammpsDeck make_deck(const GranularSystem& s, const RunOptions& o) {
   if (has(s, Effect::gravity)) {
     const double g = std::hypot(s.gravity_m_s2[0], s.gravity_m_s2[1]);
     if (g > 0) {
-      in << "fix gravity flow gravity " << g << " vector " << s.gravity_m_s2[0] / g << ' '
+      in << "fix gravity flow gravity " << g * buoyancy_factor(s) << " vector " << s.gravity_m_s2[0] / g << ' '
          << s.gravity_m_s2[1] / g << " 0.0\n";
     }
   }
+  write_fluid_fixes(in, s, deck, atoms, o.steps_per_collision);
   in << "timestep " << deck.timestep_s << "\n";
   // Density profile: packing fraction per bin (sum of pi r^2 over the bin area), flow velocity.
   const double bin_area = s.length_m * o.profile_bin_m;
@@ -729,6 +852,18 @@ LammpsDeck make_deck(const GranularSystem& s, const RunOptions& o) {
   }
   if (has(s, Effect::cohesion_jkr)) {
     deck.notes.push_back("cohesion_jkr: the timestep is chosen from the Hertz collision (JKR ignored)");
+  }
+  if (has(s, Effect::stokes_drag)) {
+    const std::vector<double> radii = drag_radii(deck, atoms);
+    double worst = 0.0;  // |gamma_class - 6 pi mu R| / (6 pi mu R) over the atoms
+    for (const Atom& a : atoms) {
+      if (a.type > K) continue;
+      worst = std::max(worst, std::fabs(radii[static_cast<std::size_t>(a.type - 1)] - a.radius) / a.radius);
+    }
+    if (worst > 0.0) {
+      deck.notes.push_back("stokes_drag: one gamma per size class (the middle of its radii); largest drag error " +
+                           num(100.0 * worst) + " % (radii as drawn; \"snap\" makes it 0)");
+    }
   }
 
   // --- data file ---------------------------------------------------------------------------------

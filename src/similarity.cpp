@@ -320,6 +320,20 @@ SceneMaterial ideal_scaled_material(const SceneMaterial& original, const std::ve
   return m;
 }
 
+Fluid ideal_scaled_fluid(const Fluid& original, const std::vector<Condition>& conditions,
+                         double scaled_particle_density_kg_m3) {
+  Fluid f = original;
+  for (const Condition& c : conditions) {
+    if (c.subject != "particles") continue;
+    if (c.property == Property::fluid_viscosity_over_density) {
+      f.viscosity_pa_s = c.required_value * scaled_particle_density_kg_m3;
+    } else if (c.property == Property::fluid_density_ratio) {
+      f.density_kg_m3 = c.required_value * scaled_particle_density_kg_m3;
+    }
+  }
+  return f;
+}
+
 void SimilarityOptions::validate() const {
   collision.validate();
   if (speed_samples < 1) {

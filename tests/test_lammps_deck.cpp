@@ -26,6 +26,7 @@ GranularSystem incline(EffectSet effects) {
   s.fill_count = 40;
   s.mean_radius_m = 0.05;
   s.radius_spread = 0.1;
+  s.fluid = {1e-3, 1000};  // water; used only with stokes_drag / buoyancy
   return s;
 }
 
@@ -51,27 +52,46 @@ const EffectMarker kMarkers[] = {
     {Effect::coulomb_friction, "tangential mindlin"},
     {Effect::rolling_friction, "rolling sds"},
     {Effect::cohesion_jkr, " jkr "},
+    {Effect::stokes_drag, " viscous "},
 };
+
+// The magnitude written to `fix gravity` (0 when there is none).
+double deck_gravity(const std::string& deck) {
+  const std::string key = "fix gravity flow gravity ";
+  const auto at = deck.find(key);
+  return at == std::string::npos ? 0.0 : std::stod(deck.substr(at + key.size()));
+}
 
 }  // namespace
 
 TEST_CASE("each effect's LAMMPS lines appear only when the effect is listed", "[lammps][deck]") {
-  const Effect optional[] = {Effect::gravity, Effect::viscoelastic, Effect::coulomb_friction,
-                             Effect::rolling_friction, Effect::cohesion_jkr};
-  // Every subset of the optional effects, on top of the required hertz.
-  for (unsigned mask = 0; mask < 32; ++mask) {
+  const Effect optional[] = {Effect::gravity,      Effect::viscoelastic, Effect::coulomb_friction,
+                             Effect::rolling_friction, Effect::cohesion_jkr, Effect::stokes_drag,
+                             Effect::buoyancy};
+  // Every subset of the 7 optional effects, on top of the required hertz: all 8 effects.
+  for (unsigned mask = 0; mask < 128; ++mask) {
     EffectSet effects{Effect::hertz};
-    for (unsigned k = 0; k < 5; ++k) {
+    for (unsigned k = 0; k < 7; ++k) {
       if (mask & (1u << k)) effects.insert(optional[k]);
     }
     for (BaseKind base : {BaseKind::rough, BaseKind::flat_wall}) {
       GranularSystem s = incline(effects);
       s.base = base;
+      INFO("effects mask " << mask);
+      if (effects.count(Effect::buoyancy) && !effects.count(Effect::gravity)) {
+        // Buoyancy is the reduced gravity: without gravity it is an input error, not a silent no-op.
+        CHECK_THROWS_WITH(make_deck(s, short_run()), Catch::Contains("\"buoyancy\" needs \"gravity\""));
+        continue;
+      }
       const std::string deck = make_deck(s, short_run()).input;
       for (const EffectMarker& m : kMarkers) {
-        INFO("effects mask " << mask << ", marker '" << m.marker << "'");
+        INFO("marker '" << m.marker << "'");
         CHECK(contains(deck, m.marker) == (effects.count(m.effect) != 0));
       }
+      // gravity: g = 9.81; with buoyancy (1 - rho_f/rho_p) g = (1 - 1000/2000) 9.81 (the formula).
+      const double g = effects.count(Effect::gravity) ? (effects.count(Effect::buoyancy) ? 0.5 * 9.81 : 9.81) : 0.0;
+      CHECK(deck_gravity(deck) == Approx(g).epsilon(1e-14));
+      CHECK(contains(deck, "# buoyancy") == (effects.count(Effect::buoyancy) != 0));
       // Without friction the tangential model is LAMMPS' mandatory no-friction form.
       if (!effects.count(Effect::coulomb_friction)) {
         CHECK(contains(deck, "tangential linear_nohistory 0.0 0.0"));
@@ -93,8 +113,10 @@ TEST_CASE("the end criterion maps to limit_damping", "[lammps][deck]") {
 
 TEST_CASE("hertz is required and unsupported effects are input errors", "[lammps][deck]") {
   CHECK_THROWS_AS(make_deck(incline({Effect::gravity}), short_run()), InputError);
-  CHECK_THROWS_AS(lammps_effect_from_string("stokes_drag", "/effects/0"), InputError);
-  CHECK_THROWS_WITH(lammps_effect_from_string("gravty", "/effects/1"), Catch::Contains("/effects/1"));
+  CHECK(lammps_effect_from_string("stokes_drag", "/effects/0") == Effect::stokes_drag);
+  CHECK(lammps_effect_from_string("buoyancy", "/effects/0") == Effect::buoyancy);
+  CHECK_THROWS_WITH(lammps_effect_from_string("gravty", "/effects/1"),
+                    Catch::Contains("/effects/1") && Catch::Contains("stokes_drag, buoyancy"));
 }
 
 TEST_CASE("viscoelastic eta_n0 = 2 A E_eff / m_eff and the wall modulus compensation", "[lammps][deck]") {
@@ -374,10 +396,12 @@ TEST_CASE("lammps_setup refuses what the simulator cannot express, naming the JS
   };
   std::string no_sim = text.substr(0, text.find(",\n  \"simulation\"")) + "}";
   CHECK_THAT(message(no_sim), Catch::Contains("/simulation: missing"));
-  std::string drag = text;
-  drag.replace(drag.find("\"coulomb_friction\"]"), 19, "\"coulomb_friction\", \"stokes_drag\"]");
-  drag.replace(drag.find("\"lab\""), 5, "\"fluid\": {\"viscosity\": \"1 mPa s\"}, \"lab\"");
-  CHECK_THAT(message(drag), Catch::Contains("/effects/4") && Catch::Contains("stokes_drag"));
+  // A fluid denser than the particles: they would float out of the open box.
+  std::string floating = text;
+  floating.replace(floating.find("\"coulomb_friction\"]"), 19, "\"coulomb_friction\", \"buoyancy\"]");
+  floating.replace(floating.find("\"lab\""), 5, "\"fluid\": {\"density\": \"2500 kg/m^3\"}, \"lab\"");
+  CHECK_THAT(message(floating), Catch::StartsWith("/fluid/density = 2500 kg/m^3 is out of range") &&
+                                    Catch::Contains("below the particle density"));
   std::string wall = text;
   wall.replace(wall.find("\"lengths\""), 9,
                "\"wall\": {\"material\": {\"name\": \"w\", \"youngs_modulus\": \"200 GPa\", \"poisson_ratio\": 0.3, "
@@ -386,4 +410,127 @@ TEST_CASE("lammps_setup refuses what the simulator cannot express, naming the JS
   std::string flat_wall = wall;
   flat_wall.replace(flat_wall.find("\"particle_count\""), 16, "\"base\": \"flat\", \"particle_count\"");
   CHECK_THAT(message(flat_wall), Catch::StartsWith("/wall/material: ") && Catch::Contains("particle material"));
+}
+
+// --- stokes_drag and buoyancy (issue 16 item 1) ---------------------------------------------------
+
+namespace {
+
+// The numbers after `key` on the deck line that starts with it.
+std::vector<std::string> words_after(const std::string& deck, const std::string& key) {
+  const auto at = deck.find(key);
+  if (at == std::string::npos) return {};
+  std::istringstream line(deck.substr(at + key.size(), deck.find('\n', at) - at - key.size()));
+  std::vector<std::string> out;
+  for (std::string w; line >> w;) out.push_back(w);
+  return out;
+}
+
+constexpr double kPiTest = 3.14159265358979323846;
+
+}  // namespace
+
+TEST_CASE("stokes_drag is fix viscous with gamma = 6 pi mu R per size class", "[lammps][deck][fluid]") {
+  GranularSystem s = incline({Effect::gravity, Effect::hertz, Effect::viscoelastic, Effect::stokes_drag});
+  RunOptions o = short_run();
+  o.size_classes = 4;  // snapped: four radii 0.05 (0.9 + 0.2 (c + 1/2) / 4)
+  const LammpsDeck d = make_deck(s, o);
+  REQUIRE(d.classes.size() == 4);
+  const std::vector<std::string> w = words_after(d.input, "fix drag flow viscous ");
+  // gamma_one, then "scale TYPE RATIO" per class (LAMMPS fix_viscous.cpp: gamma[type] = gamma_one * ratio).
+  REQUIRE(w.size() == 1 + 3 * 4);
+  const double gamma_one = std::stod(w[0]);
+  CHECK(gamma_one == Approx(6 * kPiTest * 1e-3).epsilon(1e-15));
+  for (int c = 0; c < 4; ++c) {
+    CHECK(w[1 + 3 * c] == "scale");
+    CHECK(std::stoi(w[2 + 3 * c]) == c + 1);
+    const double radius = 0.05 * (0.9 + 0.2 * (c + 0.5) / 4);  // the snapped class radius, by hand
+    // gamma of the class, as LAMMPS forms it, against Stokes 6 pi mu R.
+    CHECK(gamma_one * std::stod(w[3 + 3 * c]) == Approx(6 * kPiTest * 1e-3 * radius).epsilon(1e-14));
+  }
+  // The rough base is frozen and not in the group: the fix acts on `flow` only.
+  CHECK(contains(d.input, "group flow type 1:4\n"));
+  // Snapped radii: no drag note (the drag is exact for every sphere).
+  for (const std::string& n : d.notes) CHECK(!contains(n, "drag error"));
+  // Radii as drawn: one gamma per class, its error reported.
+  o.radius_binning = RadiusBinning::continuous;
+  const LammpsDeck drawn = make_deck(s, o);
+  bool noted = false;
+  for (const std::string& n : drawn.notes) noted = noted || contains(n, "largest drag error");
+  CHECK(noted);
+}
+
+TEST_CASE("buoyancy is the reduced gravity (1 - rho_f/rho_p) g along the same direction", "[lammps][deck][fluid]") {
+  GranularSystem s = incline({Effect::gravity, Effect::hertz, Effect::buoyancy});
+  s.fluid.density_kg_m3 = 1260;  // glycerol on rho_p = 2000
+  const std::string deck = make_deck(s, short_run()).input;
+  CHECK(deck_gravity(deck) == Approx((1 - 1260.0 / 2000.0) * 9.81).epsilon(1e-14));
+  const std::vector<std::string> w = words_after(deck, "fix gravity flow gravity ");
+  REQUIRE(w.size() == 5);
+  CHECK(std::stod(w[2]) == Approx(std::sin(0.2618)).epsilon(1e-14));  // the slope's direction, unchanged
+  CHECK(std::stod(w[3]) == Approx(-std::cos(0.2618)).epsilon(1e-14));
+  // Out of range: named field, value and range.
+  s.fluid.density_kg_m3 = 2500;
+  CHECK_THROWS_WITH(make_deck(s, short_run()), Catch::Contains("fluid.density = 2500") &&
+                                                   Catch::Contains("(0, particle density = 2000 kg/m^3)"));
+  GranularSystem drag = incline({Effect::hertz, Effect::stokes_drag});
+  drag.fluid.viscosity_pa_s = 0.0;
+  CHECK_THROWS_WITH(make_deck(drag, short_run()), Catch::Contains("fluid.viscosity = 0") && Catch::Contains("> 0 Pa s"));
+}
+
+TEST_CASE("the timestep resolves the drag relaxation time m/gamma when it is shorter than a collision",
+          "[lammps][deck][fluid]") {
+  GranularSystem s = incline({Effect::gravity, Effect::hertz, Effect::stokes_drag});
+  s.radius_spread = 0.0;
+  const RunOptions o = short_run();
+  const LammpsDeck water = make_deck(s, o);
+  CHECK(water.timestep_s == water.shortest_collision_s / o.steps_per_collision);  // tau = 1.1e3 s: no limit
+  s.fluid.viscosity_pa_s = 1e6;  // tau = 2 rho R^2 / (9 mu) = 2 2000 0.05^2 / 9e6 = 1.11e-6 s
+  const LammpsDeck tar = make_deck(s, o);
+  const double tau = 2 * 2000 * 0.05 * 0.05 / (9 * 1e6);
+  CHECK(tau < tar.shortest_collision_s);
+  CHECK(tar.timestep_s == Approx(tau / o.steps_per_collision).epsilon(1e-14));
+  CHECK(contains(tar.input, "drag relaxation time"));
+}
+
+TEST_CASE("scaled runs take mu and rho_f from the similarity engine", "[lammps][deck][fluid]") {
+  const GranularSystem s = incline({Effect::gravity, Effect::hertz, Effect::viscoelastic, Effect::stokes_drag,
+                                    Effect::buoyancy});
+  for (double alpha : {1.0 / 16, 16.0}) {
+    const ScaleVariables v = simulation_scale_variables(s, alpha);
+    const GranularSystem c = scale_system(s, v, Scaling::correct);
+    // Table of docs/scene.md: eta_f'/rho' = (alpha^2 / lambda) eta_f/rho with lambda = sqrt(alpha) and
+    // rho' = rho, so mu' = alpha^(3/2) mu; rho_f'/rho' = rho_f/rho, so rho_f' = rho_f.
+    CHECK(c.fluid.viscosity_pa_s == Approx(std::pow(alpha, 1.5) * 1e-3).epsilon(1e-14));
+    CHECK(c.fluid.density_kg_m3 == Approx(1000).epsilon(1e-14));
+    // The invariants themselves: terminal speed / (alpha / lambda) and tau / lambda, by hand.
+    auto terminal = [](const GranularSystem& x) {
+      return 2 * (x.material.density_kg_m3 - x.fluid.density_kg_m3) * 9.81 * x.mean_radius_m * x.mean_radius_m /
+             (9 * x.fluid.viscosity_pa_s);
+    };
+    CHECK(terminal(c) / terminal(s) == Approx(alpha / std::sqrt(alpha)).epsilon(1e-13));
+    const GranularSystem n = scale_system(s, v, Scaling::naive);
+    CHECK(n.fluid.viscosity_pa_s == s.fluid.viscosity_pa_s);
+    CHECK(n.fluid.density_kg_m3 == s.fluid.density_kg_m3);
+    CHECK(terminal(n) / terminal(s) == Approx(alpha * alpha).epsilon(1e-13));  // v_t ~ R^2: not alpha^(1/2)
+  }
+}
+
+TEST_CASE("lammps_setup maps /fluid and warns what the LAMMPS fluid model leaves out", "[lammps][deck][scene][fluid]") {
+  std::string text = kSimulationScene;
+  text.replace(text.find("\"coulomb_friction\"]"), 19, "\"coulomb_friction\", \"stokes_drag\", \"buoyancy\"]");
+  text.replace(text.find("\"lab\""), 5, "\"fluid\": {\"viscosity\": \"1 mPa s\", \"density\": \"1 g/cm^3\"}, \"lab\"");
+  const LammpsSetup setup = lammps_setup(scene_with(text));
+  CHECK(setup.system.fluid.viscosity_pa_s == Approx(1e-3).epsilon(1e-15));
+  CHECK(setup.system.fluid.density_kg_m3 == Approx(1000).epsilon(1e-15));
+  REQUIRE(!setup.warnings.empty());
+  for (const char* left_out : {"rotational drag", "hindered settling", "added mass", "lubrication", "Basset"}) {
+    CHECK_THAT(setup.warnings[0], Catch::Contains(left_out));
+  }
+  // 5.5 cm glass-like spheres in water settle at Re >> 1: Stokes' law is far off, and it says so.
+  bool reynolds = false;
+  for (const std::string& w : setup.warnings) reynolds = reynolds || contains(w, "particle Reynolds number");
+  CHECK(reynolds);
+  // Without a fluid effect, no such warning.
+  CHECK(lammps_setup(scene_with(kSimulationScene)).warnings.empty());
 }

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <filesystem>
 #include <sstream>
@@ -292,5 +293,120 @@ TEST_CASE("simulate --ranks 2 killed by SIGTERM or SIGINT leaves no process of i
       CHECK(e.path().filename() != grainscale::kDeckProfile);
     }
     std::filesystem::remove_all(dir);
+  }
+}
+
+// --- Issue 16: drag and buoyancy (tests/data/sediment_small.json, docs/simulate.md) --------------
+
+namespace {
+const std::string kSediment = std::string(GRAINSCALE_TEST_DATA_DIR) + "/sediment_small.json";
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+}  // namespace
+
+// The exported decks carry fix viscous and the reduced gravity, with mu scaled by the similarity
+// engine for the correct case only; the output states what the model leaves out (text and JSON).
+TEST_CASE("simulate --export: a sediment scene's decks have drag and buoyancy, and the warnings say what is left out",
+          "[simulate][cli][fluid]") {
+  const std::string dir = grainscale::test::fresh_directory("simulate_sediment_export");
+  Run r = cli("simulate '" + kSediment + "' --export '" + dir + "/decks' --json", dir);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto doc = nlohmann::json::parse(r.out);
+  REQUIRE(doc["warnings"].size() == 2);
+  for (const char* left_out : {"rotational drag", "hindered settling", "added mass", "lubrication", "Basset"}) {
+    CHECK_THAT(doc["warnings"][0].get<std::string>(), Catch::Contains(left_out));
+  }
+  // Re = rho_f v_t 2R / mu at the largest radius 1.2 mm: v_t = 2 (2500 - 1260) 9.81 1.2e-3^2 / (9 0.2)
+  // = 0.019463 m/s, Re = 1260 0.019463 2.4e-3 / 0.2 = 0.2943 (by hand); Schiller-Naumann 0.15 Re^0.687
+  // = 0.0648, so Stokes' law is 1 - 1/1.0648 = 6.08 % low.
+  CHECK_THAT(doc["warnings"][1].get<std::string>(),
+             Catch::Contains("particle Reynolds number 0.2942") && Catch::Contains("by 6.07"));
+  // gamma_one = 6 pi mu: mu = 0.2 Pa s; correct alpha = 16: mu' = alpha^(3/2) mu = 64 mu (docs/scene.md table,
+  // lambda = sqrt(alpha)); naive: the same fluid. Reduced gravity (1 - 1260/2500) 9.81 in every deck.
+  const double pi = 3.14159265358979323846;
+  for (const auto& [sub, mu] : {std::pair<const char*, double>{"original", 0.2}, {"correct_alpha_16", 0.2 * 64},
+                                {"naive_alpha_16", 0.2}}) {
+    INFO(sub);
+    const std::string deck = read_all(dir + "/decks/" + sub + "/" + grainscale::kDeckInput);
+    const std::string drag = "fix drag flow viscous ";
+    const auto at = deck.find(drag);
+    REQUIRE(at != std::string::npos);
+    CHECK(std::stod(deck.substr(at + drag.size())) == Approx(6 * pi * mu).epsilon(1e-14));
+    const std::string gravity = "fix gravity flow gravity ";
+    const auto g = deck.find(gravity);
+    REQUIRE(g != std::string::npos);
+    CHECK(std::stod(deck.substr(g + gravity.size())) == Approx((1 - 1260.0 / 2500.0) * 9.81).epsilon(1e-14));
+  }
+  r = cli("simulate '" + kSediment + "' --export '" + dir + "/decks2'", dir);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.out, Catch::Contains("warning: the LAMMPS fluid model is a fluid at rest"));
+  // The inclined plane lists no fluid effect: no such warning.
+  r = cli("simulate '" + kScene + "' --export '" + dir + "/decks3' --json", dir);
+  REQUIRE(r.exit_code == 0);
+  CHECK(nlohmann::json::parse(r.out)["warnings"].empty());
+}
+
+// Acceptance 2 of issue 16: the settling column, original, correct alpha = 16 and 10 and naive
+// alpha = 16, 4 seeds each (the profile is not stationary while the column settles, so its error
+// comes from the scatter between independent runs, not from block averages; see the scene's
+// description and docs/simulate.md for the figures). The thresholds are the comparison's own
+// (chi2 per bin <= 2 against the errors). ~12 s of LAMMPS on an idle core (16 runs).
+TEST_CASE("simulate: a settling column scales correctly with drag and buoyancy, naively it does not",
+          "[simulate][lammps][cli][fluid]") {
+  REQUIRE(!grainscale::find_executable("lmp").empty());
+  const std::string dir = grainscale::test::fresh_directory("simulate_sediment");
+  const Run r = cli("simulate '" + kSediment + "' --case correct:16 --case naive:16 --case correct:10 --seeds 4 "
+                    "--json --workdir '" + dir + "/w'", dir);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto doc = nlohmann::json::parse(r.out);
+  REQUIRE(doc["runs"].size() == 4);
+  REQUIRE(doc["runs"][3]["case"] == "correct alpha=10");  // lambda = sqrt(10): no exact binary scaling
+  CHECK(doc["runs"][3]["vs_original"]["agree_within_error"] == true);
+  const auto& correct = doc["runs"][1];
+  const auto& naive = doc["runs"][2];
+  REQUIRE(correct["case"] == "correct alpha=16");
+  REQUIRE(naive["case"] == "naive alpha=16");
+  const auto& c = correct["vs_original"];
+  const auto& n = naive["vs_original"];
+  WARN("sediment: correct alpha=16: max diff " << c["max_abs_difference"] << " rms diff " << c["rms_difference"]
+                                               << " rms err " << c["rms_error"] << " chi2/bin " << c["chi2_per_bin"]
+                                               << "; naive alpha=16: max diff " << n["max_abs_difference"]
+                                               << " rms diff " << n["rms_difference"] << " rms err " << n["rms_error"]
+                                               << " chi2/bin " << n["chi2_per_bin"] << "; wall times "
+                                               << doc["runs"][0]["wall_time_s"] << ", " << correct["wall_time_s"]
+                                               << ", " << naive["wall_time_s"] << ", " << doc["runs"][3]["wall_time_s"]
+                                               << " s; correct alpha=10: max diff "
+                                               << doc["runs"][3]["vs_original"]["max_abs_difference"]);
+  CHECK(c["agree_within_error"] == true);
+  CHECK(n["agree_within_error"] == false);
+  CHECK(n["rms_difference"].get<double>() > 2.0 * n["rms_error"].get<double>());
+  CHECK(!doc["warnings"].empty());
+  // Sharper than the profiles (which LAMMPS writes with 6 digits): the correctly scaled final
+  // states, mapped back (heights / alpha, speeds x lambda / alpha), are the original's. Measured
+  // 2026-12-18: 3e-14 m (alpha = 16) and 1.8e-12 m (alpha = 10) after 1.2 s; the bound 1e-9 m is
+  // 1e-6 of a radius. The naive final state is far from it (a settled bed).
+  for (std::size_t k : {std::size_t{1}, std::size_t{3}}) {
+    const double alpha = doc["runs"][k]["alpha"].get<double>(), lambda = doc["runs"][k]["time_factor"].get<double>();
+    for (std::size_t seed = 0; seed < 4; ++seed) {
+      const auto original = grainscale::read_final_dump(
+          doc["runs"][0]["realisations"][seed]["dir"].get<std::string>() + "/" + grainscale::kDeckFinalDump);
+      const auto scaled = grainscale::read_final_dump(
+          doc["runs"][k]["realisations"][seed]["dir"].get<std::string>() + "/" + grainscale::kDeckFinalDump);
+      REQUIRE(original.size() == 120);
+      REQUIRE(scaled.size() == original.size());
+      double dy = 0, dv = 0;
+      for (std::size_t i = 0; i < original.size(); ++i) {
+        dy = std::max(dy, std::fabs(scaled[i].y_m / alpha - original[i].y_m));
+        dv = std::max(dv, std::fabs(scaled[i].vy_m_s * lambda / alpha - original[i].vy_m_s));
+      }
+      INFO("alpha " << alpha << ", seed " << seed + 1 << ": max |dy| " << dy << " m, max |dvy| " << dv << " m/s");
+      CHECK(dy < 1e-9);
+      CHECK(dv < 1e-6 * 0.01);  // 1e-6 of the settling speed scale (10 mm/s)
+    }
   }
 }

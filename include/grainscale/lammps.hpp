@@ -14,6 +14,8 @@
 //   viscoelastic:    LAMMPS F_damp = eta_n0 a m_eff dxi/dt; DESIGN.md F_dis = (3/2) A kappa sqrt(xi)
 //                    dxi/dt = 2 A E_eff a dxi/dt (Eq. 3)  =>  eta_n0 = 2 A E_eff / m_eff, per type pair.
 //   end criterion:   force -> `limit_damping` (no attractive normal force); overlap -> no keyword.
+//   stokes_drag:     `fix viscous` F = -gamma v, gamma = 6 pi mu R per size class (`scale` per type).
+//   buoyancy:        `fix gravity` with the reduced gravity (1 - rho_f/rho_p) g (one particle density).
 #pragma once
 
 #include <array>
@@ -32,9 +34,8 @@ namespace grainscale {
 /// The effects the LAMMPS exporter can express (the names of DESIGN.md §3).
 using EffectSet = std::set<Effect>;  // Effect: grainscale/effects.hpp, shared with the scene
 
-/// Parses an effect name for the LAMMPS layer; `field` (e.g. a JSON pointer) names the input in
-/// the InputError. Known effects that LAMMPS cannot express here (stokes_drag, buoyancy) are
-/// InputErrors too.
+/// Parses an effect name for the LAMMPS layer (every effect of effects.hpp); `field` (e.g. a JSON
+/// pointer) names the input in the InputError.
 Effect lammps_effect_from_string(const std::string& name, const std::string& field);
 
 /// One granular material, SI units. Only the constants of listed effects are used.
@@ -46,6 +47,13 @@ struct GranularMaterial {
   double friction_coefficient = 0.0;          ///< mu, for `coulomb_friction`
   double rolling_friction_coefficient = 0.0;  ///< mu_r, for `rolling_friction`
   double surface_energy_j_m2 = 0.0;           ///< gamma, for `cohesion_jkr`
+};
+
+/// The fluid around the particles, SI units (docs/simulate.md "Drag and buoyancy"). Only the
+/// constants of listed effects are used: viscosity for `stokes_drag`, density for `buoyancy`.
+struct GranularFluid {
+  double viscosity_pa_s = 0.0;  ///< mu, for `stokes_drag`
+  double density_kg_m3 = 0.0;   ///< rho_f, for `buoyancy` (below the particle density)
 };
 
 /// What the particles rest on (the lower edge y = 0 of the box).
@@ -69,6 +77,7 @@ struct GranularSystem {
   EffectSet effects;
   GranularMaterial material;
   std::array<double, 2> gravity_m_s2{0.0, -9.81};  ///< in the box frame; used only with `gravity`
+  GranularFluid fluid;  ///< used only with `stokes_drag` / `buoyancy`
 
   double length_m = 1.0;         ///< box extent along x
   bool periodic_x = true;        ///< periodic along x (the plane); else walls-free open box edges
@@ -102,7 +111,8 @@ ScaleVariables simulation_scale_variables(const GranularSystem& system, double a
 
 /// The system under the scale variables: lengths x alpha, velocities x alpha/lambda, lab gravity
 /// n G; with `correct` the material is the similarity engine's ideal scaled material (every
-/// condition of similarity_conditions() met with the original nu and rho). Throws InputError when
+/// condition of similarity_conditions() met with the original nu and rho) and the fluid its
+/// ideal_scaled_fluid(); `naive` keeps material and fluid. Throws InputError when
 /// the variables break the gravity condition (n G != (alpha/lambda^2) G).
 GranularSystem scale_system(const GranularSystem& system, const ScaleVariables& variables, Scaling scaling);
 /// Same, with simulation_scale_variables(system, alpha).
@@ -139,13 +149,21 @@ RunOptions scaled_run_options(const RunOptions& options, const ScaleVariables& v
 struct LammpsSetup {
   GranularSystem system;
   RunOptions run;
+  std::vector<std::string> warnings;  ///< lammps_model_warnings(system)
 };
+
+/// What the LAMMPS model of the system's effects leaves out (empty when nothing applies): with
+/// `stokes_drag` or `buoyancy`, no rotational drag, no fluid flow (no hindered settling, no
+/// backflow), no added mass, no lubrication, no Basset force; with both, the particle Reynolds
+/// number at the largest class's Stokes terminal speed when Stokes' law is off by more than 1 %.
+std::vector<std::string> lammps_model_warnings(const GranularSystem& system);
 
 /// Maps a scene with a /simulation block onto the LAMMPS layer (docs/scene.md, docs/simulate.md):
 /// inclined plane along x with gravity (G sin theta, -G cos theta), the particle material, radii
 /// uniform in R (1 +- spread), the base, and the binning checked at the scene's impact speeds
-/// (min, geometric mean, max). Throws InputError naming the JSON pointer when the scene has no
-/// /simulation block, lists an effect LAMMPS cannot express here, or has a /wall the base is not.
+/// (min, geometric mean, max), the scene's /fluid. Throws InputError naming the JSON pointer when
+/// the scene has no /simulation block, has a /wall the base is not, or a /fluid/density at or
+/// above the particle density (buoyant particles would leave the open box).
 LammpsSetup lammps_setup(const Scene& scene);
 
 /// One size class = one LAMMPS atom type.

@@ -99,6 +99,11 @@ std::optional<double> mismatch(const Condition& condition, const SceneMaterial& 
 /// Poisson ratio and density: Y' = Y K'/K, A' = lambda A, the other properties as required.
 SceneMaterial ideal_scaled_material(const SceneMaterial& original, const std::vector<Condition>& conditions,
                                     const std::string& subject);
+/// The fluid that meets the particles' fluid conditions exactly around particles of density
+/// `scaled_particle_density_kg_m3` (stokes_drag: eta_f' = (required eta_f/rho) rho'; buoyancy:
+/// rho_f' = (required rho_f/rho) rho'); the other fields are those of `original`.
+Fluid ideal_scaled_fluid(const Fluid& original, const std::vector<Condition>& conditions,
+                         double scaled_particle_density_kg_m3);
 
 struct ScaledLength {
   std::string name;  ///< "particle_radius", "particle_diameter", or the scene's name
