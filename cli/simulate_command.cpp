@@ -1,6 +1,7 @@
 // grainscale simulate: verify the scaling laws by simulation on LAMMPS (the paper's Fig. 2).
 #include <CLI/CLI.hpp>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -45,6 +46,7 @@ struct SimulateArgs {
   std::optional<std::string> criterion;
   std::optional<double> steps_per_collision;
   std::string compare_with;
+  std::optional<std::string> lammps_version;
   int seeds = 1;
   bool json = false;
   bool force = false;
@@ -129,6 +131,9 @@ struct Realisation {
 
 struct CaseResult {
   Case spec;
+  SelfCheckDeck self_check;
+  std::string self_check_dir;
+  std::vector<SelfCheckResult> self_check_results;
   std::vector<Realisation> realisations;
   ScaleVariables scale;  ///< alpha = time_factor = 1 for the original
   RunOptions options;
@@ -226,7 +231,59 @@ struct ReferenceRuns {
   }
 };
 
+// The manifest of an export (what --compare-with needs to read the returned outputs).
+constexpr const char* kExportManifest = "export.json";
+
+// --compare-with DIR: the outputs of an export's decks run elsewhere (run_all.sh on a cluster,
+// copied back): each deck's profile.grainscale, averaged as this run averages its own, by the
+// case, seeds and scale of DIR/export.json.
+ReferenceRuns read_export_outputs(const std::string& dir) {
+  const std::string manifest = dir + "/" + kExportManifest;
+  auto bad = [&](const std::string& what) {
+    return InputError("--compare-with = " + dir + ": " + what +
+                      " (expected an export directory of grainscale simulate --export with its runs done)");
+  };
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(read_input_file(manifest, "export manifest", kMaxDataFileBytes));
+  } catch (const InputError& e) {
+    throw bad(e.what());
+  } catch (const nlohmann::json::exception& e) {
+    throw bad(manifest + ": not valid JSON (" + e.what() + ")");
+  }
+  if (!doc.is_object() || !doc.contains("decks") || !doc["decks"].is_array()) throw bad(manifest + ": /decks is missing");
+  ReferenceRuns ref;
+  ref.path = dir;
+  for (const nlohmann::json& d : doc["decks"]) {
+    try {
+      const double alpha = d.at("alpha").get<double>(), time_factor = d.at("time_factor").get<double>();
+      const double timestep = d.at("timestep_s").get<double>(), from = d.at("steady_from_s").get<double>();
+      const double bin = d.at("profile_bin_m").get<double>();
+      const long from_step = static_cast<long>(std::floor(from / timestep + 1e-6));
+      std::vector<DensityProfile> profiles;
+      for (const nlohmann::json& z : d.at("seeds")) {
+        const std::string profile = dir + "/" + z.at("sub").get<std::string>() + "/" + kDeckProfile;
+        std::error_code ec;
+        if (!std::filesystem::exists(profile, ec)) {
+          throw bad(profile + " is missing: run_all.sh has not finished this deck (or its outputs were not copied back)");
+        }
+        profiles.push_back(average_profile(read_profile_blocks(profile), from_step, bin, 1.0 / alpha, time_factor / alpha));
+      }
+      if (profiles.empty()) throw bad(manifest + ": a deck without seeds");
+      ref.profiles.emplace_back(d.at("case").get<std::string>(),
+                                profiles.size() == 1 ? profiles.front() : combine_realisations(profiles));
+    } catch (const nlohmann::json::exception& e) {
+      throw bad(manifest + ": " + e.what());
+    }
+  }
+  return ref;
+}
+
 ReferenceRuns read_reference_runs(const std::string& path) {
+  {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) return read_export_outputs(path);
+  }
   nlohmann::json doc;
   try {
     const std::string text = read_input_file(path, "run file", kMaxDataFileBytes);
@@ -295,6 +352,30 @@ std::string binning_summary(const LammpsDeck& d) {
     s += "radii as drawn";
   }
   return s + "; restitution shift from binning " + short_number(d.max_binning_shift, 3) + " (CollisionSolver)";
+}
+
+nlohmann::json lammps_version_json(const LammpsVersion& v) {
+  return {{"text", v.text},
+          {"release", v.release == 0 ? nlohmann::json() : nlohmann::json(v.release)},
+          {"wall_modulus_compensated", wall_modulus_rule(v).compensate}};
+}
+
+// The self-check's collisions; `results` (empty for an export) adds what LAMMPS gave.
+nlohmann::json self_check_json(const SelfCheckDeck& d, const std::vector<SelfCheckResult>& results) {
+  nlohmann::json j = nlohmann::json::array();
+  for (std::size_t i = 0; i < d.collisions.size(); ++i) {
+    const SelfCheckCollision& c = d.collisions[i];
+    nlohmann::json e = {{"pair", c.pair},
+                        {"impact_speed_m_s", c.impact_speed_m_s},
+                        {"expected_restitution", c.expected_restitution},
+                        {"tolerance", c.tolerance}};
+    if (i < results.size()) {
+      e["restitution"] = results[i].measured;
+      e["ok"] = results[i].ok;
+    }
+    j.push_back(e);
+  }
+  return j;
 }
 
 // ---- checks before the first deck is written (a failure after the runs would lose them) -------
@@ -412,9 +493,23 @@ void run_simulate(const SimulateArgs& a) {
     const double runs = static_cast<double>(cases.size() + 1) * (export_only ? 1 : a.seeds);
     check_free_space(root, runs * (kBytesPerRun + kBytesPerParticle * particles));
   }
+  std::string lmp_path;
   if (!export_only) {
     check_svg_path(a.svg);
-    (void)find_lammps_executables(runner);
+    lmp_path = find_lammps_executables(runner).lmp;
+  }
+  // The LAMMPS version the decks are written for: --lammps-version, else the `lmp` that runs them
+  // (for --export: the local one if there is one), else the newest semantics known
+  // (wall_modulus_rule, docs/simulate.md "LAMMPS versions").
+  if (lmp_path.empty()) lmp_path = find_executable(a.lmp);
+  // The version that runs the decks here (what the self-check reports), when there is an lmp.
+  const std::optional<LammpsVersion> local =
+      lmp_path.empty() ? std::nullopt : std::optional<LammpsVersion>(detect_lammps_version(lmp_path));
+  if (a.lammps_version) {
+    setup.run.lammps_version = parse_lammps_version(*a.lammps_version, "--lammps-version");
+  } else {
+    setup.run.lammps_version =
+        local ? *local : LammpsVersion{0, "unknown (no '" + a.lmp + "' found; newest known semantics)"};
   }
   write_deck(LammpsDeck{}, root);  // creates the directory (empty deck files are overwritten below)
   std::remove((root + "/" + kDeckInput).c_str());
@@ -447,23 +542,68 @@ void run_simulate(const SimulateArgs& a) {
       r.realisations.push_back(std::move(z));
     }
     r.deck = r.realisations.front().deck;
+    // The self-check deck of this case (its contact lines do not depend on the seed).
+    r.self_check = make_self_check_deck(sys, r.options, r.deck);
+    r.self_check_dir = root + "/" + kSelfCheckDir + "/" + dir_name(c);
     results.push_back(std::move(r));
+  }
+  {
+    std::error_code ec;
+    std::filesystem::create_directory(root + "/" + kSelfCheckDir, ec);
+    if (ec) throw Error("cannot create directory " + root + "/" + kSelfCheckDir + ": " + ec.message());
   }
   if (export_only) {
     std::string script = "#!/bin/sh\n# Runs every deck of this export; each writes " + std::string(kDeckProfile) +
-                         " into its directory.\nset -e\ncd \"$(dirname \"$0\")\"\n";
+                         " into its directory. First the self-check decks (" + kSelfCheckDir +
+                         "/): on a mismatch\n# nothing else runs (exit 3). MPIRUN (default: mpirun -np " +
+                         std::to_string(a.ranks) + ") and LMP (default: lmp) choose the commands.\n"
+                         "# Decks written for LAMMPS " + setup.run.lammps_version.text + ".\n"
+                         "set -e\ncd \"$(dirname \"$0\")\"\nLMP=${LMP:-lmp}\nRUN=${MPIRUN:-mpirun -np " +
+                         std::to_string(a.ranks) + "}\n";
+    for (const CaseResult& r : results) {
+      LammpsDeck files;
+      files.input = r.self_check.input;
+      files.data = r.self_check.data;
+      write_deck(files, r.self_check_dir);
+      script += self_check_shell(r.self_check, std::string(kSelfCheckDir) + "/" + dir_name(r.spec));
+    }
+    script += "# --- the production runs\n";
     for (const CaseResult& r : results) {
       for (const Realisation& z : r.realisations) {
         const std::string sub = dir_name(r.spec) + (a.seeds == 1 ? "" : "/seed_" + std::to_string(z.seed));
-        script += "(cd " + sub + " && ${MPIRUN:-mpirun -np " + std::to_string(a.ranks) + "} lmp -in " + kDeckInput +
-                  " -log " + kDeckLog + ")\n";
+        script += "(cd " + sub + " && $RUN $LMP -in " + kDeckInput + " -log " + kDeckLog + ")\n";
       }
     }
     write_file_atomically(root + "/run_all.sh", script);
+    ::chmod((root + "/run_all.sh").c_str(), 0755);
+    {
+      // What --compare-with DIR needs to average the returned profiles as a local run would.
+      nlohmann::json manifest;
+      manifest["scene"] = name;
+      manifest["criterion"] = to_string(setup.run.criterion);
+      manifest["lammps_version"] = lammps_version_json(setup.run.lammps_version);
+      manifest["decks"] = nlohmann::json::array();
+      for (const CaseResult& r : results) {
+        nlohmann::json seeds = nlohmann::json::array();
+        for (const Realisation& z : r.realisations) {
+          seeds.push_back({{"seed", z.seed},
+                           {"sub", dir_name(r.spec) + (a.seeds == 1 ? "" : "/seed_" + std::to_string(z.seed))}});
+        }
+        manifest["decks"].push_back({{"case", r.spec.label},
+                                     {"alpha", r.spec.original ? 1.0 : r.spec.alpha},
+                                     {"time_factor", r.scale.time_factor},
+                                     {"timestep_s", r.deck.timestep_s},
+                                     {"steady_from_s", r.options.steady_from_s},
+                                     {"profile_bin_m", r.options.profile_bin_m},
+                                     {"seeds", seeds}});
+      }
+      write_file_atomically(root + "/" + kExportManifest, manifest.dump(2) + "\n");
+    }
     if (a.json) {
       nlohmann::json doc;
       doc["export_dir"] = root;
       doc["criterion"] = to_string(setup.run.criterion);
+      doc["lammps_version"] = lammps_version_json(setup.run.lammps_version);
       doc["decks"] = nlohmann::json::array();
       for (const CaseResult& r : results) {
         nlohmann::json seeds = nlohmann::json::array();
@@ -476,12 +616,17 @@ void run_simulate(const SimulateArgs& a) {
                                 {"size_classes", r.deck.classes.size()},
                                 {"radius_binning", to_string(r.deck.radius_binning)},
                                 {"max_radius_snap", r.deck.max_radius_snap},
-                                {"binning_restitution_shift", r.deck.max_binning_shift}});
+                                {"binning_restitution_shift", r.deck.max_binning_shift},
+                                {"self_check_dir", r.self_check_dir},
+                                {"self_check", self_check_json(r.self_check, {})}});
       }
       print_json(doc);
     } else {
       std::cout << "Exported " << results.size() << " LAMMPS decks to " << root << " (run_all.sh runs them; end criterion "
-                << to_string(setup.run.criterion) << "):\n";
+                << to_string(setup.run.criterion) << "):\n"
+                << "  written for LAMMPS " << setup.run.lammps_version.text << ": "
+                << wall_modulus_rule(setup.run.lammps_version).description << "\n"
+                << "  run_all.sh first runs the self-check decks in " << root << "/" << kSelfCheckDir << "/\n";
       for (const CaseResult& r : results) {
         std::cout << "  " << r.spec.dir << "  (" << r.deck.steps << " steps of " << short_number(r.deck.timestep_s)
                   << " s)\n    binning: " << binning_summary(r.deck) << "\n";
@@ -490,6 +635,13 @@ void run_simulate(const SimulateArgs& a) {
     return;
   }
 
+  // The self-checks first: a contact law that does not give grainscale's restitution on this
+  // LAMMPS stops everything before the production runs (Error, exit 1).
+  for (CaseResult& r : results) {
+    std::cerr << "simulate: [" << r.spec.label << "] self-check: " << r.self_check.collisions.size()
+              << " head-on collisions on LAMMPS " << (local ? local->text : "unknown") << "\n";
+    r.self_check_results = run_self_check(r.self_check_dir, r.self_check, runner, local ? local->text : "unknown");
+  }
   for (CaseResult& r : results) {
     std::vector<DensityProfile> profiles;
     for (std::size_t k = 0; k < r.realisations.size(); ++k) {
@@ -544,6 +696,7 @@ void run_simulate(const SimulateArgs& a) {
     nlohmann::json doc;
     doc["scene"] = name;
     doc["criterion"] = to_string(setup.run.criterion);
+    doc["lammps_version"] = lammps_version_json(setup.run.lammps_version);
     doc["ranks"] = a.ranks;
     doc["seeds"] = a.seeds;
     doc["svg"] = svg_path;
@@ -567,6 +720,7 @@ void run_simulate(const SimulateArgs& a) {
                                           : r.options.binning_check_speeds_m_s;
       j["timestep_s"] = r.deck.timestep_s;
       j["steps"] = r.deck.steps;
+      j["self_check"] = self_check_json(r.self_check, r.self_check_results);
       j["wall_time_s"] = r.run.wall_time_s;
       j["blocks_averaged"] = r.profile.blocks;
       j["realisations"] = nlohmann::json::array();
@@ -615,7 +769,9 @@ void run_simulate(const SimulateArgs& a) {
                 c.rms_error, c.chi2_per_bin, drift.c_str(), c.agree ? "yes" : "NO");
   }
   if (reference) {
-    std::cout << "\n  Against " << reference->path << " (" << reference->ranks << " rank(s)), case by case:\n";
+    std::cout << "\n  Against " << reference->path
+              << (reference->ranks > 0 ? " (" + std::to_string(reference->ranks) + " rank(s))" : std::string(" (an export's outputs)"))
+              << ", case by case:\n";
     std::printf("  %-20s %8s %9s %10s %10s %10s %10s %7s\n", "case", "blocks", "max |d|", "err@max", "rms d", "rms err",
                 "chi2/bin", "agree");
     for (std::size_t i = 0; i < results.size(); ++i) {
@@ -625,6 +781,16 @@ void run_simulate(const SimulateArgs& a) {
                   results[i].profile.blocks, c.max_abs_difference, c.error_at_max, c.rms_difference, c.rms_error,
                   c.chi2_per_bin, c.agree ? "yes" : "NO");
     }
+  }
+  std::cout << "\n  LAMMPS " << setup.run.lammps_version.text << ": " << wall_modulus_rule(setup.run.lammps_version).description
+            << "\n";
+  for (const CaseResult& r : results) {
+    double worst = 0.0;
+    for (const SelfCheckResult& c : r.self_check_results) {
+      worst = std::max(worst, std::fabs(c.measured - c.collision.expected_restitution) / c.collision.tolerance);
+    }
+    std::cout << "  self-check (" << r.spec.label << "): " << r.self_check_results.size()
+              << " collisions passed, largest |difference| / tolerance " << short_number(worst, 2) << "\n";
   }
   std::cout << "\n  (v drift: change of the mean flow speed [m/s, original units] over the averaging window,\n"
                "   last third minus first third; many errors means no steady state yet)\n"
@@ -659,6 +825,9 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--workdir", args->workdir, "directory of the runs (default: simulate-<scene name>)");
   cmd->add_option("--svg", args->svg, "write the plot here (default: <workdir>/profiles.svg)");
   cmd->add_option("--lmp", args->lmp, "LAMMPS executable")->capture_default_str();
+  cmd->add_option("--lammps-version", args->lammps_version,
+                  "write the decks for this LAMMPS release (29Sep2021, 2Aug2023, YYYYMMDD); default: the\n"
+                  "version `lmp -h` prints, for --export the newest known semantics when no lmp is found");
   cmd->add_option("--criterion", args->criterion, criterion_help() + " (replaces /simulation/end_criterion)")
       ->check(CLI::IsMember({"overlap", "force"}));
   cmd->add_option("--size-classes", args->size_classes, "atom types for the radius distribution, in [1, 64]");
@@ -669,8 +838,9 @@ void add_simulate_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--compare-with", args->compare_with,
                   "also compare each case with the same case of this earlier `simulate --json` output\n"
-                  "(e.g. another rank count or a cluster run): key vs_reference")
-      ->check(CLI::ExistingFile);
+                  "(e.g. another rank count), or of an --export directory whose decks ran elsewhere\n"
+                  "(run_all.sh on a cluster, outputs copied back): key vs_reference")
+      ->check(CLI::ExistingPath);
   cmd->add_option("--db", args->db.db, "user materials database (see grainscale materials --help)");
   cmd->add_flag("--json", args->json, "print one JSON document on stdout instead of a table");
   cmd->add_flag("--force", args->force,

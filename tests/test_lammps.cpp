@@ -67,12 +67,15 @@ TEST_CASE("LAMMPS head-on collisions reproduce the CollisionSolver restitution t
 }
 
 // Debian's LAMMPS 20220106 gives a sphere on a fix wall/gran hertz/material wall the effective
-// modulus E/(2(1-nu)) instead of E/(2(1-nu^2)); the exporter passes E/(1+nu) to compensate
-// (kCompensateWallModulus). If this test fails, the installed LAMMPS behaves otherwise and the
-// compensation in src/lammps.cpp must follow it.
-TEST_CASE("installed LAMMPS still has the wall modulus defect the exporter compensates", "[lammps]") {
+// modulus E/(2(1-nu)) instead of E/(2(1-nu^2)); the exporter passes E/(1+nu) to compensate where
+// wall_modulus_rule() says the version needs it. The version is read from `lmp -h`; if this test
+// fails, the installed LAMMPS behaves otherwise than its version's rule (docs/simulate.md).
+TEST_CASE("installed LAMMPS: its version's wall rule compensates the defect it measurably has", "[lammps]") {
   REQUIRE(!find_executable("lmp").empty());
-  REQUIRE(kCompensateWallModulus);
+  const LammpsVersion local = detect_lammps_version(find_executable("lmp"));
+  INFO("local LAMMPS: " << local.text << " (release " << local.release << ")");
+  CHECK(local.release == 20210929);  // Debian 12's lammps 20220106 = stable 29 Sep 2021 (Update 2)
+  REQUIRE(wall_modulus_rule(local).compensate);
   const GranularMaterial m = steel();  // R = 1 cm, 1 m/s, A = 2e-5 s (the measurement of issue 8)
   const double nu = m.poisson_ratio;
   std::ostringstream compensated, raw;

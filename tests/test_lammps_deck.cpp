@@ -387,3 +387,118 @@ TEST_CASE("lammps_setup refuses what the simulator cannot express, naming the JS
   flat_wall.replace(flat_wall.find("\"particle_count\""), 16, "\"base\": \"flat\", \"particle_count\"");
   CHECK_THAT(message(flat_wall), Catch::StartsWith("/wall/material: ") && Catch::Contains("particle material"));
 }
+
+// ---- issue 16 items 3 and 4: LAMMPS versions, the wall rule, the self-check deck -------------
+
+TEST_CASE("LAMMPS versions parse from lmp -h banners, release names and dates; bad ones name the flag",
+          "[lammps][deck][version]") {
+  CHECK(parse_lammps_version("29 Sep 2021 - Update 2", "v").release == 20210929);
+  CHECK(parse_lammps_version("29Sep2021", "v").release == 20210929);
+  CHECK(parse_lammps_version("stable_2Aug2023_update1", "v").release == 20230802);
+  CHECK(parse_lammps_version("28 Mar 2023", "v").release == 20230328);
+  CHECK(parse_lammps_version("20220106", "v").release == 20220106);  // Debian's package version
+  CHECK(parse_lammps_version("7Feb2024", "v").text == "7Feb2024");
+  for (const char* bad : {"", "2023", "Sept 2021", "29 Sep 21", "32Sep2021", "20221306", "latest"}) {
+    INFO(bad);
+    CHECK_THROWS_WITH(parse_lammps_version(bad, "--lammps-version"),
+                      Catch::Contains("--lammps-version = \"" + std::string(bad) + "\"") && Catch::Contains("29Sep2021"));
+  }
+}
+
+TEST_CASE("the wall modulus rule: compensate before the 2023 GRANULAR refactor, not from it on",
+          "[lammps][deck][version]") {
+  CHECK(wall_modulus_rule({20210929, "29 Sep 2021"}).compensate);  // Debian 12's LAMMPS (measured, test_lammps)
+  CHECK(wall_modulus_rule({20220106, "20220106"}).compensate);
+  CHECK(wall_modulus_rule({20230327, "27 Mar 2023"}).compensate);
+  CHECK_FALSE(wall_modulus_rule({kLammpsGranularRefactor, "28 Mar 2023"}).compensate);
+  CHECK_FALSE(wall_modulus_rule({20230802, "2Aug2023"}).compensate);
+  // Unknown: the newest known rule, and it says the self-check tests it.
+  const WallModulusRule unknown = wall_modulus_rule({0, "future"});
+  CHECK_FALSE(unknown.compensate);
+  CHECK_THAT(unknown.description, Catch::Contains("self-check"));
+}
+
+TEST_CASE("the target LAMMPS version changes exactly the wall modulus of the deck", "[lammps][deck][version]") {
+  GranularSystem s = incline({Effect::hertz, Effect::viscoelastic, Effect::coulomb_friction});
+  s.base = BaseKind::flat_wall;
+  RunOptions old_lammps = short_run(), new_lammps = short_run();
+  old_lammps.lammps_version = {20210929, "29 Sep 2021"};
+  new_lammps.lammps_version = {20230802, "2Aug2023"};
+  const std::string a = make_deck(s, old_lammps).input, b = make_deck(s, new_lammps).input;
+  const double Y = s.material.youngs_modulus_pa, nu = s.material.poisson_ratio;
+  std::ostringstream compensated, plain;
+  compensated.precision(17);
+  plain.precision(17);
+  compensated << "wall/gran granular hertz/material " << Y / (1 + nu) << ' ';  // E/(1+nu): E_eff = E/(2(1-nu)) undone
+  plain << "wall/gran granular hertz/material " << Y << ' ';
+  CHECK(contains(a, compensated.str()));
+  CHECK_FALSE(contains(a, plain.str()));
+  CHECK(contains(b, plain.str()));
+  CHECK_FALSE(contains(b, compensated.str()));
+  // Every line but the wall fixes and their comments is the same.
+  auto without_wall = [](const std::string& deck) {
+    std::istringstream in(deck);
+    std::string line, out;
+    while (std::getline(in, line)) {
+      if (line.find("wall/gran") != std::string::npos || line.rfind("# ", 0) == 0) continue;
+      out += line + "\n";
+    }
+    return out;
+  };
+  CHECK(without_wall(a) == without_wall(b));
+}
+
+TEST_CASE("the self-check deck copies the production deck's contact lines and checks the pairs that matter",
+          "[lammps][deck][selfcheck]") {
+  for (BaseKind base : {BaseKind::rough, BaseKind::flat_wall}) {
+    for (int classes : {1, 16}) {
+      GranularSystem s = incline({Effect::gravity, Effect::hertz, Effect::viscoelastic, Effect::coulomb_friction});
+      s.base = base;
+      RunOptions o = short_run();
+      o.size_classes = classes;
+      const LammpsDeck production = make_deck(s, o);
+      const SelfCheckDeck check = make_self_check_deck(s, o, production);
+      INFO((base == BaseKind::rough ? "rough" : "flat") << ", " << classes << " classes");
+      // Pairs: {1,K} x {1,K} without repetition, and each of 1, K against the wall or base.
+      CHECK(check.collisions.size() == (classes == 1 ? 2u : 5u));
+      // Every contact line of the production deck is in the self-check verbatim, and nothing else
+      // of the production run (no gravity, no profile, no production timestep).
+      std::istringstream lines(production.input);
+      std::string line;
+      int copied = 0;
+      while (std::getline(lines, line)) {
+        if (line.rfind("pair_coeff ", 0) == 0 || line.rfind("fix wall", 0) == 0 || line.rfind("pair_style ", 0) == 0 ||
+            line.rfind("fix freeze ", 0) == 0) {
+          CHECK(contains(check.input, line + "\n"));
+          ++copied;
+        }
+      }
+      CHECK(copied > 0);
+      CHECK_FALSE(contains(check.input, "fix gravity"));
+      CHECK_FALSE(contains(check.input, "ave/chunk"));
+      // Timestep: shortest check collision / 2000, so every tolerance is 0.5 dt/t_c <= 2.5e-4.
+      for (const SelfCheckCollision& c : check.collisions) {
+        CHECK(c.tolerance == Approx(kSelfCheckErrorPerStep * check.timestep_s / c.collision_s).epsilon(1e-15));
+        CHECK(c.tolerance <= 0.5 / 2000 * (1 + 1e-12));
+        CHECK(c.expected_restitution > 0.0);
+        CHECK(c.expected_restitution < 1.0);
+      }
+      // A few seconds at most: a few thousand steps of at most 10 atoms.
+      CHECK(check.steps < 20000);
+    }
+  }
+}
+
+TEST_CASE("with cohesion_jkr the self-check turns jkr into hertz/material, the rest verbatim", "[lammps][deck][selfcheck]") {
+  GranularSystem s = incline({Effect::hertz, Effect::viscoelastic, Effect::cohesion_jkr});
+  s.base = BaseKind::flat_wall;
+  s.radius_spread = 0.0;
+  const LammpsDeck production = make_deck(s, short_run());
+  const SelfCheckDeck check = make_self_check_deck(s, short_run(), production);
+  CHECK(contains(production.input, " jkr "));
+  CHECK_FALSE(contains(check.input, " jkr "));
+  std::ostringstream line;
+  line.precision(17);
+  line << "pair_coeff 1 1 hertz/material " << s.material.youngs_modulus_pa << ' ';
+  CHECK(contains(check.input, line.str()));
+}

@@ -294,3 +294,158 @@ TEST_CASE("simulate --ranks 2 killed by SIGTERM or SIGINT leaves no process of i
     std::filesystem::remove_all(dir);
   }
 }
+
+// ---- issue 16 items 3-5: self-checking decks, version-aware wall parameters, cluster recipe ----
+
+namespace {
+
+const std::string kFlatScene = std::string(GRAINSCALE_TEST_DATA_DIR) + "/inclined_plane_flat_short.json";
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// Runs a shell command line, stdout and stderr into files of `dir`; the exit status.
+Run shell(const std::string& command, const std::string& dir) {
+  const std::string out = dir + "/sh_stdout", err = dir + "/sh_stderr";
+  const int status = std::system((command + " > '" + out + "' 2> '" + err + "'").c_str());
+  Run r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_all(out);
+  r.err = read_all(err);
+  return r;
+}
+
+// The wall line of a deck written for the paper's grain (Y = 7.28 GPa, nu = 0.3): compensated
+// for LAMMPS before 28 Mar 2023 with E/(1+nu), else E (docs/simulate.md, "LAMMPS versions").
+std::string wall_modulus_text(bool compensated) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "wall/gran granular hertz/material " << (compensated ? 7.28e9 / 1.3 : 7.28e9) << ' ';
+  return s.str();
+}
+
+}  // namespace
+
+TEST_CASE("simulate --lammps-version: bad values exit 2 naming the flag", "[simulate][cli]") {
+  const std::string dir = grainscale::test::fresh_directory("simulate_version_flag");
+  const Run r = cli("simulate '" + kFlatScene + "' --export '" + dir + "/d' --lammps-version 2023", dir);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("--lammps-version = \"2023\"") && Catch::Contains("29Sep2021"));
+  const Run c = cli("simulate '" + kFlatScene + "' --workdir '" + dir + "/w' --compare-with '" + dir + "'", dir);
+  CHECK(c.exit_code == 2);
+  CHECK_THAT(c.err, Catch::Contains("--compare-with = " + dir) && Catch::Contains("export.json"));
+}
+
+// Acceptance 3 and 4 of issue 16 on an export: the local LAMMPS (Debian's 29 Sep 2021) gets the
+// compensated wall; a deck for 2Aug2023 semantics (the compensation removed) is a wrong deck here,
+// and run_all.sh refuses it in its self-check before any production run. ~5 s.
+TEST_CASE("run_all.sh runs the self-check first and refuses a deck whose wall is wrong for this LAMMPS",
+          "[simulate][lammps][cli][selfcheck]") {
+  REQUIRE(!grainscale::find_executable("lmp").empty());
+  const std::string dir = grainscale::test::fresh_directory("simulate_selfcheck_export");
+  const Run local = cli("simulate '" + kFlatScene + "' --alpha 16 --scaling correct --export '" + dir + "/local' --json", dir);
+  REQUIRE(local.exit_code == 0);
+  const auto doc = nlohmann::json::parse(local.out);
+  CHECK(doc["lammps_version"]["release"] == 20210929);  // read from `lmp -h`
+  CHECK(doc["lammps_version"]["wall_modulus_compensated"] == true);
+  CHECK(doc["decks"][0]["self_check"].size() == 5);  // classes 1, 16: 3 pairs + 2 wall collisions
+  CHECK_THAT(read_all(dir + "/local/original/in.grainscale"), Catch::Contains(wall_modulus_text(true)));
+
+  const Run wrong = cli("simulate '" + kFlatScene + "' --alpha 16 --scaling correct --export '" + dir +
+                            "/wrong' --lammps-version 2Aug2023",
+                        dir);
+  REQUIRE(wrong.exit_code == 0);
+  const std::string wrong_deck = read_all(dir + "/wrong/original/in.grainscale");
+  CHECK_THAT(wrong_deck, Catch::Contains(wall_modulus_text(false)));
+  CHECK_THAT(wrong_deck, !Catch::Contains(wall_modulus_text(true)));
+
+  // MPIRUN=env: run_all.sh starts `env lmp ...` (one process, no MPI launcher).
+  const Run ok = shell("MPIRUN=env '" + dir + "/local/run_all.sh'", dir);
+  INFO(ok.err);
+  CHECK(ok.exit_code == 0);
+  CHECK_THAT(ok.out, Catch::Contains("self-check passed on LAMMPS 29 Sep 2021"));
+  CHECK(std::ifstream(dir + "/local/original/profile.grainscale").good());
+
+  const Run refused = shell("MPIRUN=env '" + dir + "/wrong/run_all.sh'", dir);
+  CHECK(refused.exit_code == 3);
+  CHECK_THAT(refused.err, Catch::Contains("LAMMPS self-check failed on LAMMPS 29 Sep 2021 - Update 2 (deck written for 2Aug2023)"));
+  CHECK_THAT(refused.err, Catch::Contains("class 1 - wall: expected restitution") && Catch::Contains(", got "));
+  CHECK_THAT(refused.err, Catch::Contains("the production runs were not started"));
+  CHECK_THAT(refused.err, !Catch::Contains("class 1 - class 1:"));  // the pairs do not touch the wall: they pass
+  CHECK_FALSE(std::ifstream(dir + "/wrong/original/log.lammps").good());
+}
+
+// The in-process path: an `lmp` whose banner says 2 Aug 2023 (a wrapper around the local 29 Sep
+// 2021) gets decks without the compensation, and simulate stops at the self-check (exit 1) before
+// its production runs. A passing run reports its self-check in the JSON. ~10 s.
+TEST_CASE("simulate reads the lmp version and stops before the production runs when the self-check fails",
+          "[simulate][lammps][cli][selfcheck]") {
+  const std::string lmp = grainscale::find_executable("lmp");
+  REQUIRE(!lmp.empty());
+  const std::string dir = grainscale::test::fresh_directory("simulate_selfcheck_run");
+  const std::string wrapper = dir + "/lmp_2aug2023";
+  std::ofstream(wrapper) << "#!/bin/sh\nif [ \"$1\" = -h ]; then\n"
+                            "  echo 'Large-scale Atomic/Molecular Massively Parallel Simulator - 2 Aug 2023'\n"
+                            "  exit 0\nfi\nexec '" << lmp << "' \"$@\"\n";
+  REQUIRE(std::system(("chmod +x '" + wrapper + "'").c_str()) == 0);
+  const Run r = cli("simulate '" + kFlatScene + "' --alpha 16 --scaling correct --lmp '" + wrapper + "' --workdir '" +
+                        dir + "/w'",
+                    dir);
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.err, Catch::Contains("LAMMPS self-check failed on LAMMPS 2 Aug 2023 (deck written for 2 Aug 2023)"));
+  CHECK_THAT(r.err, Catch::Contains("class 16 - wall: expected restitution"));
+  CHECK_THAT(r.err, Catch::Contains("the production runs were not started"));
+  CHECK_THAT(read_all(dir + "/w/original/in.grainscale"), Catch::Contains(wall_modulus_text(false)));
+  CHECK_FALSE(std::ifstream(dir + "/w/original/log.lammps").good());
+
+  const Run good = cli("simulate '" + kFlatScene + "' --alpha 16 --scaling correct --json --workdir '" + dir + "/g'", dir);
+  INFO(good.err);
+  REQUIRE(good.exit_code == 0);
+  const auto doc = nlohmann::json::parse(good.out);
+  CHECK(doc["lammps_version"]["text"] == "29 Sep 2021 - Update 2");
+  for (const auto& run : doc["runs"]) {
+    REQUIRE(run["self_check"].size() == 5);
+    for (const auto& c : run["self_check"]) {
+      CHECK(c["ok"] == true);
+      WARN(run["case"] << " " << c["pair"] << ": |LAMMPS - solver| = "
+                       << std::fabs(c["restitution"].get<double>() - c["expected_restitution"].get<double>())
+                       << ", tolerance " << c["tolerance"]);
+    }
+  }
+}
+
+// Acceptance 5 of issue 16, the cluster recipe of docs/simulate.md on this machine: --export,
+// run_all.sh under `mpirun -np 2`, then --compare-with on the returned export directory. ~20 s.
+TEST_CASE("cluster recipe: run_all.sh on 2 MPI ranks, then --compare-with the export's outputs",
+          "[simulate][lammps][cli][selfcheck]") {
+  REQUIRE(!grainscale::find_executable("lmp").empty());
+  REQUIRE(!grainscale::find_executable("mpirun").empty());
+  const std::string dir = grainscale::test::fresh_directory("simulate_cluster_recipe");
+  const std::string exported = dir + "/cluster";
+  REQUIRE(cli("simulate '" + kFlatScene + "' --alpha 16 --scaling both --ranks 2 --export '" + exported + "'", dir)
+              .exit_code == 0);
+  CHECK_THAT(read_all(exported + "/run_all.sh"), Catch::Contains("mpirun -np 2"));
+  const std::string mpirun = std::string("mpirun -np 2") + (::geteuid() == 0 ? " --allow-run-as-root --oversubscribe" : "");
+  const Run ran = shell("MPIRUN='" + mpirun + "' '" + exported + "/run_all.sh'", dir);
+  INFO(ran.err);
+  REQUIRE(ran.exit_code == 0);
+  CHECK_THAT(ran.out, Catch::Contains("self-check passed"));
+  const Run cmp = cli("simulate '" + kFlatScene + "' --alpha 16 --scaling both --json --workdir '" + dir +
+                          "/here' --compare-with '" + exported + "'",
+                      dir);
+  INFO(cmp.err);
+  REQUIRE(cmp.exit_code == 0);
+  const auto doc = nlohmann::json::parse(cmp.out);
+  CHECK(doc["reference"]["file"] == exported);
+  REQUIRE(doc["runs"].size() == 3);
+  for (const auto& run : doc["runs"]) {
+    REQUIRE(run.contains("vs_reference"));
+    const auto& v = run["vs_reference"];
+    WARN(run["case"] << ": 2 ranks (export) against 1 rank here: max |d| " << v["max_abs_difference"] << ", chi2/bin "
+                     << v["chi2_per_bin"]);
+    // The same decks: 2 ranks differ from 1 rank only in the order of floating-point sums.
+    CHECK(v["agree_within_error"] == true);
+  }
+}

@@ -108,6 +108,35 @@ GranularSystem scale_system(const GranularSystem& system, const ScaleVariables& 
 /// Same, with simulation_scale_variables(system, alpha).
 GranularSystem scale_system(const GranularSystem& system, double alpha, Scaling scaling);
 
+/// The LAMMPS release a deck is written for (docs/simulate.md, "LAMMPS versions"): the wall
+/// parameters follow its semantics. `release` is the release date YYYYMMDD (29 Sep 2021 =
+/// 20210929; Debian's package version 20220106 is accepted as that date), 0 when unknown.
+struct LammpsVersion {
+  int release = 20210929;             ///< the default: Debian 12's LAMMPS (stable 29Sep2021, Update 2)
+  std::string text = "29 Sep 2021";   ///< as printed by `lmp -h` or given with --lammps-version
+};
+
+/// First release with the refactored GRANULAR package (lammps/lammps PR #3512, "Refactoring the
+/// GRANULAR package"): fix wall/gran computes hertz/material through GranSubMod::mix_stiffnessE_wall.
+inline constexpr int kLammpsGranularRefactor = 20230328;
+
+/// Parses "29 Sep 2021", "29Sep2021", "2Aug2023", "29 Sep 2021 - Update 2" or a date YYYYMMDD;
+/// throws InputError naming `field`, the value and the accepted forms.
+LammpsVersion parse_lammps_version(const std::string& text, const std::string& field);
+/// The version `lmp -h` of this executable prints (its banner line "... Simulator - 29 Sep 2021 -
+/// Update 2"); release = 0 (unknown) when the banner cannot be read. Throws Error when it cannot run.
+LammpsVersion detect_lammps_version(const std::string& lmp_path);
+
+/// How a version's fix wall/gran treats the modulus given to hertz/material (and jkr):
+/// before kLammpsGranularRefactor E_eff = E/(2(1-nu)), so the deck passes E/(1+nu); from it on
+/// E_eff = E/(2(1-nu^2)) (mix_stiffnessE_wall), so the deck passes E. Unknown versions (0) get the
+/// newest rule and rely on the self-check.
+struct WallModulusRule {
+  bool compensate = false;   ///< pass E/(1+nu) instead of E
+  std::string description;   ///< one line for the deck comment and the report
+};
+WallModulusRule wall_modulus_rule(const LammpsVersion& version);
+
 /// How the deck runs and what it records. Times and lengths are in the system's own units;
 /// `scaled_run_options()` converts them with alpha.
 struct RunOptions {
@@ -128,6 +157,7 @@ struct RunOptions {
   double block_s = 0.1;                     ///< one block average per block_s (fix ave/chunk Nfreq)
   double sample_s = 0.01;                   ///< one sample per sample_s inside a block
   int progress_lines = 100;                 ///< thermo lines (progress reports) per run
+  LammpsVersion lammps_version;             ///< the wall parameters follow its semantics
 
   void validate() const;
 };
@@ -191,18 +221,81 @@ inline constexpr const char* kDeckProfile = "profile.grainscale";
 inline constexpr const char* kDeckFinalDump = "final.grainscale";
 inline constexpr const char* kDeckLog = "log.lammps";
 
-/// Debian's LAMMPS 20220106 (29Sep2021) fix wall/gran computes the hertz/material/jkr/dmt effective
-/// modulus of a sphere on a wall as E/(2(1-nu)) instead of E/(2(1-nu^2)). The exporter passes
-/// E/(1+nu) to the wall to restore the correct law; tests/test_lammps.cpp checks that the installed
-/// version still needs it.
-inline constexpr bool kCompensateWallModulus = true;
-
 /// Builds the deck. Throws InputError when the system or the options are invalid or use an
 /// effect combination LAMMPS cannot express here (`hertz` is required).
 LammpsDeck make_deck(const GranularSystem& system, const RunOptions& options);
 
 /// Writes in.grainscale and data.grainscale into `directory` (created when missing).
 void write_deck(const LammpsDeck& deck, const std::string& directory);
+
+// ---- the self-check deck (docs/simulate.md, "Self-check") ------------------------------------
+// The production deck's own contact lines (group, pair_style, pair_coeff, neighbor, fix freeze,
+// fix integrate/planar and every fix wall/gran line, copied verbatim from LammpsDeck::input)
+// applied to head-on two-body collisions whose restitution grainscale's CollisionSolver knows.
+// The class pairs that matter: the smallest class (type 1) and the largest (type K) with
+// themselves and each other, and each of them against the wall or the rough base. Every other
+// class pair's coefficients come from the same formula with radii in between.
+
+struct FinalAtom;
+struct LammpsRunner;
+
+/// One head-on collision of the self-check.
+struct SelfCheckCollision {
+  std::string pair;          ///< e.g. "class 1 - class 16", "class 16 - wall", "class 1 - base"
+  int type_i = 0, type_j = 0;  ///< type_j = 0: the flat wall
+  std::string kind;          ///< "pair", "wall" or "base" (a frozen base sphere)
+  long id_a = 0, id_b = 0;   ///< atom ids: a moves (+x towards b, or -y towards the wall/base); id_b = 0 for the wall
+  double radius_i_m = 0.0, radius_j_m = 0.0;  ///< radius_j = 0 for the wall
+  double impact_speed_m_s = 0.0;
+  double expected_restitution = 0.0;  ///< CollisionSolver (CVODE), the production deck's criterion
+  double collision_s = 0.0;           ///< CollisionSolver's duration
+  double tolerance = 0.0;             ///< kSelfCheckErrorPerStep * timestep / collision_s
+};
+
+/// Velocity Verlet's restitution error for the velocity-dependent damping force is first order in
+/// dt/t_c: measured |delta eps| <= 0.21 dt/t_c over 4 materials (beta up to ~1), both end criteria,
+/// pair and wall, at 2000, 20000 and 50000 steps per collision (docs/simulate.md, Acceptance 1).
+/// The self-check allows 0.5 dt/t_c (2.4 times the largest measured error).
+inline constexpr double kSelfCheckErrorPerStep = 0.5;
+/// Steps per collision of the self-check (its timestep: the shortest check collision / this, or
+/// the production deck's steps per collision when that is larger): 2.5e-4 tolerance at most.
+inline constexpr double kSelfCheckStepsPerCollision = 2000.0;
+/// The sub-directory of a run or export that holds the self-check deck.
+inline constexpr const char* kSelfCheckDir = "self_check";
+
+struct SelfCheckDeck {
+  std::string input;  ///< in.grainscale
+  std::string data;   ///< data.grainscale
+  double timestep_s = 0.0;
+  long steps = 0;
+  std::string lammps_version;  ///< RunOptions::lammps_version.text the deck was written for
+  std::vector<SelfCheckCollision> collisions;
+};
+
+/// Builds the self-check of `production` (made by make_deck(system, options)). With cohesion_jkr
+/// the copied `jkr E eta nu gamma` becomes `hertz/material E eta nu` (CollisionSolver has no
+/// adhesion); everything else is the production text.
+SelfCheckDeck make_self_check_deck(const GranularSystem& system, const RunOptions& options,
+                                   const LammpsDeck& production);
+
+/// LAMMPS' restitution of each collision from the final dump, against the expected one.
+struct SelfCheckResult {
+  SelfCheckCollision collision;
+  double measured = 0.0;
+  bool ok = false;
+};
+std::vector<SelfCheckResult> evaluate_self_check(const SelfCheckDeck& deck, const std::vector<FinalAtom>& atoms);
+
+/// Writes the self-check deck into `directory`, runs it and evaluates it. Throws Error on a
+/// mismatch: "LAMMPS self-check failed on LAMMPS <version>: <pair>: expected restitution E, got
+/// G (tolerance T) ...; the production runs were not started".
+std::vector<SelfCheckResult> run_self_check(const std::string& directory, const SelfCheckDeck& deck,
+                                            const LammpsRunner& runner, const std::string& version_text);
+
+/// The POSIX sh + awk block run_all.sh runs first: it runs the self-check deck in `subdir` with
+/// "$RUN" "$LMP", compares the final dump with the expected values embedded in it and exits 3
+/// with the same message as run_self_check on a mismatch.
+std::string self_check_shell(const SelfCheckDeck& deck, const std::string& subdir);
 
 /// How `lmp` is started.
 struct LammpsRunner {
