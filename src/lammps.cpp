@@ -1221,7 +1221,10 @@ std::string self_check_shell(const SelfCheckDeck& deck, const std::string& subdi
      << "# " << num(kSelfCheckErrorPerStep) << " dt/t_c. A mismatch stops here: no production run starts.\n"
      << "version=$($LMP -h 2>/dev/null | sed -n 's/.*Parallel Simulator - //p' | head -n 1)\n"
      << "[ -n \"$version\" ] || version=unknown\n"
-     << "(cd " << subdir << " && $RUN $LMP -in " << kDeckInput << " -log " << kDeckLog << " > /dev/null)\n"
+     << "(cd " << subdir << " && $RUN $LMP -in " << kDeckInput << " -log " << kDeckLog << " > /dev/null) || {\n"
+     << "  echo \"LAMMPS self-check deck " << subdir << " failed to run on LAMMPS $version: $(grep '^ERROR' " << subdir
+     << "/" << kDeckLog << " 2>/dev/null | tail -n 1); the production runs were not started\" >&2\n"
+     << "  exit 3\n}\n"
      << "awk -v version=\"$version\" -v written=" << quote(deck.lammps_version) << " '\n"
      << "  FNR == NR { if ($0 ~ /^ITEM: ATOMS/) { atoms = 1; next } if ($0 ~ /^ITEM:/) { atoms = 0; next }\n"
      << "              if (atoms) { vx[$1] = $7; vy[$1] = $8 } next }\n"

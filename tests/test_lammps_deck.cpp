@@ -390,7 +390,7 @@ TEST_CASE("lammps_setup refuses what the simulator cannot express, naming the JS
 
 // ---- issue 16 items 3 and 4: LAMMPS versions, the wall rule, the self-check deck -------------
 
-TEST_CASE("LAMMPS versions parse from lmp -h banners, release names and dates; bad ones name the flag",
+TEST_CASE("LAMMPS versions parse from lmp -h banners, release names and dates, bad ones name the flag",
           "[lammps][deck][version]") {
   CHECK(parse_lammps_version("29 Sep 2021 - Update 2", "v").release == 20210929);
   CHECK(parse_lammps_version("29Sep2021", "v").release == 20210929);

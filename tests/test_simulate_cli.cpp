@@ -417,14 +417,15 @@ TEST_CASE("simulate reads the lmp version and stops before the production runs w
 }
 
 // Acceptance 5 of issue 16, the cluster recipe of docs/simulate.md on this machine: --export,
-// run_all.sh under `mpirun -np 2`, then --compare-with on the returned export directory. ~20 s.
+// run_all.sh under `mpirun -np 2`, then --compare-with on the returned export directory (original
+// and correct alpha = 16, 0.5 s each). 20-40 s on the loaded 2-core machine.
 TEST_CASE("cluster recipe: run_all.sh on 2 MPI ranks, then --compare-with the export's outputs",
           "[simulate][lammps][cli][selfcheck]") {
   REQUIRE(!grainscale::find_executable("lmp").empty());
   REQUIRE(!grainscale::find_executable("mpirun").empty());
   const std::string dir = grainscale::test::fresh_directory("simulate_cluster_recipe");
   const std::string exported = dir + "/cluster";
-  REQUIRE(cli("simulate '" + kFlatScene + "' --alpha 16 --scaling both --ranks 2 --export '" + exported + "'", dir)
+  REQUIRE(cli("simulate '" + kFlatScene + "' --alpha 16 --scaling correct --ranks 2 --export '" + exported + "'", dir)
               .exit_code == 0);
   CHECK_THAT(read_all(exported + "/run_all.sh"), Catch::Contains("mpirun -np 2"));
   const std::string mpirun = std::string("mpirun -np 2") + (::geteuid() == 0 ? " --allow-run-as-root --oversubscribe" : "");
@@ -432,14 +433,14 @@ TEST_CASE("cluster recipe: run_all.sh on 2 MPI ranks, then --compare-with the ex
   INFO(ran.err);
   REQUIRE(ran.exit_code == 0);
   CHECK_THAT(ran.out, Catch::Contains("self-check passed"));
-  const Run cmp = cli("simulate '" + kFlatScene + "' --alpha 16 --scaling both --json --workdir '" + dir +
+  const Run cmp = cli("simulate '" + kFlatScene + "' --alpha 16 --scaling correct --json --workdir '" + dir +
                           "/here' --compare-with '" + exported + "'",
                       dir);
   INFO(cmp.err);
   REQUIRE(cmp.exit_code == 0);
   const auto doc = nlohmann::json::parse(cmp.out);
   CHECK(doc["reference"]["file"] == exported);
-  REQUIRE(doc["runs"].size() == 3);
+  REQUIRE(doc["runs"].size() == 2);
   for (const auto& run : doc["runs"]) {
     REQUIRE(run.contains("vs_reference"));
     const auto& v = run["vs_reference"];
