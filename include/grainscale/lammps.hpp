@@ -1,6 +1,7 @@
 // grainscale/lammps.hpp — verification of the scaling laws by simulation: a granular system is
-// translated into a LAMMPS input deck (pair_style granular, GRANULAR package of LAMMPS
-// 29Sep2021 = Debian's 20220106) that contains ONLY the listed effects, then run with `lmp`.
+// translated into a LAMMPS input deck (pair_style granular, GRANULAR package; measured on LAMMPS
+// 29Sep2021 = Debian's 20220106, wall parameters per version: wall_modulus_rule) that contains
+// ONLY the listed effects, then run with `lmp` after its self-check deck (make_self_check_deck).
 //
 // The seam to the scene module: `GranularSystem` is a small explicit struct; `lammps_setup()`
 // maps a Scene with a /simulation block (docs/scene.md) onto it and onto `RunOptions`.
