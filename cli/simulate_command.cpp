@@ -501,16 +501,17 @@ void run_simulate(const SimulateArgs& a) {
   // The LAMMPS version the decks are written for: --lammps-version, else the `lmp` that runs them
   // (for --export: the local one if there is one), else the newest semantics known
   // (wall_modulus_rule, docs/simulate.md "LAMMPS versions").
-  if (lmp_path.empty()) lmp_path = find_executable(a.lmp);
-  // The version that runs the decks here (what the self-check reports), when there is an lmp.
-  const std::optional<LammpsVersion> local =
-      lmp_path.empty() ? std::nullopt : std::optional<LammpsVersion>(detect_lammps_version(lmp_path));
-  if (a.lammps_version) {
-    setup.run.lammps_version = parse_lammps_version(*a.lammps_version, "--lammps-version");
-  } else {
-    setup.run.lammps_version =
-        local ? *local : LammpsVersion{0, "unknown (no '" + a.lmp + "' found; newest known semantics)"};
+  std::optional<LammpsVersion> given;
+  if (a.lammps_version) given = parse_lammps_version(*a.lammps_version, "--lammps-version");
+  // The version that runs the decks here (what the self-check reports); an export with
+  // --lammps-version does not need it.
+  std::optional<LammpsVersion> local;
+  if (!export_only || !given) {
+    if (lmp_path.empty()) lmp_path = find_executable(a.lmp);
+    if (!lmp_path.empty()) local = detect_lammps_version(lmp_path);
   }
+  setup.run.lammps_version =
+      given ? *given : local ? *local : LammpsVersion{0, "unknown (no '" + a.lmp + "' found; newest known semantics)"};
   write_deck(LammpsDeck{}, root);  // creates the directory (empty deck files are overwritten below)
   std::remove((root + "/" + kDeckInput).c_str());
   std::remove((root + "/" + kDeckData).c_str());

@@ -418,14 +418,17 @@ TEST_CASE("simulate reads the lmp version and stops before the production runs w
 
 // Acceptance 5 of issue 16, the cluster recipe of docs/simulate.md on this machine: --export,
 // run_all.sh under `mpirun -np 2`, then --compare-with on the returned export directory (original
-// and correct alpha = 16, 0.5 s each). 20-40 s on the loaded 2-core machine.
+// and correct alpha = 16, 0.3 s of the original each). 15-20 s alone on the loaded 2-core machine,
+// longer beside other tests (2 ranks on 2 shared cores).
 TEST_CASE("cluster recipe: run_all.sh on 2 MPI ranks, then --compare-with the export's outputs",
           "[simulate][lammps][cli][selfcheck]") {
   REQUIRE(!grainscale::find_executable("lmp").empty());
   REQUIRE(!grainscale::find_executable("mpirun").empty());
   const std::string dir = grainscale::test::fresh_directory("simulate_cluster_recipe");
   const std::string exported = dir + "/cluster";
-  REQUIRE(cli("simulate '" + kFlatScene + "' --alpha 16 --scaling correct --ranks 2 --export '" + exported + "'", dir)
+  // 0.3 s of the original (3 blocks of 0.1 s averaged): the shortest run the comparison takes.
+  const std::string scene = "simulate '" + kFlatScene + "' --alpha 16 --scaling correct --duration 0.3";
+  REQUIRE(cli(scene + " --ranks 2 --export '" + exported + "'", dir)
               .exit_code == 0);
   CHECK_THAT(read_all(exported + "/run_all.sh"), Catch::Contains("mpirun -np 2"));
   const std::string mpirun = std::string("mpirun -np 2") + (::geteuid() == 0 ? " --allow-run-as-root --oversubscribe" : "");
@@ -433,7 +436,7 @@ TEST_CASE("cluster recipe: run_all.sh on 2 MPI ranks, then --compare-with the ex
   INFO(ran.err);
   REQUIRE(ran.exit_code == 0);
   CHECK_THAT(ran.out, Catch::Contains("self-check passed"));
-  const Run cmp = cli("simulate '" + kFlatScene + "' --alpha 16 --scaling correct --json --workdir '" + dir +
+  const Run cmp = cli(scene + " --json --workdir '" + dir +
                           "/here' --compare-with '" + exported + "'",
                       dir);
   INFO(cmp.err);
