@@ -453,3 +453,29 @@ TEST_CASE("cluster recipe: run_all.sh on 2 MPI ranks, then --compare-with the ex
     CHECK(v["agree_within_error"] == true);
   }
 }
+
+// An export without a local lmp, or with an lmp whose banner cannot be read, gets the newest known
+// wall rule (the modulus E, no compensation) and says that the version is unknown; the self-check
+// in run_all.sh then decides (docs/simulate.md, "LAMMPS versions"). No LAMMPS run.
+TEST_CASE("an unknown LAMMPS version gets the newest known wall rule and says so", "[simulate][cli]") {
+  const std::string dir = grainscale::test::fresh_directory("simulate_unknown_version");
+  const std::string wrapper = dir + "/lmp_unreadable";
+  std::ofstream(wrapper) << "#!/bin/sh\necho 'LAMMPS (some private build)'\n";
+  REQUIRE(std::system(("chmod +x '" + wrapper + "'").c_str()) == 0);
+  for (const std::string& lmp : {dir + "/no-such-lmp", wrapper}) {
+    INFO(lmp);
+    const std::string out = dir + "/" + (lmp == wrapper ? "unreadable" : "none");
+    const Run r = cli("simulate '" + kFlatScene + "' --alpha 16 --scaling correct --lmp '" + lmp + "' --export '" +
+                          out + "' --json",
+                      dir);
+    REQUIRE(r.exit_code == 0);
+    const auto doc = nlohmann::json::parse(r.out);
+    CHECK(doc["lammps_version"]["release"].is_null());
+    CHECK_THAT(doc["lammps_version"]["text"].get<std::string>(), Catch::Contains("unknown") || Catch::Contains("no version banner"));
+    CHECK(doc["lammps_version"]["wall_modulus_compensated"] == false);
+    const std::string deck = read_all(out + "/original/in.grainscale");
+    CHECK_THAT(deck, Catch::Contains(wall_modulus_text(false)));
+    CHECK_THAT(deck, Catch::Contains("the self-check deck tests it"));
+    CHECK(std::ifstream(out + "/self_check/original/in.grainscale").good());
+  }
+}
