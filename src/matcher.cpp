@@ -45,8 +45,9 @@ bool is_stage_one(const Condition& c) {
 // stage is a convex quadratic (with the quasi-static limit, a linear constraint) in x.
 class Problem {
  public:
-  Problem(const Scene& scene, const SceneMaterial& candidate, const ScaleChoice& choice, const MatchOptions& o,
-          std::optional<Fluid> lab_fluid)
+  /// `conditions`: similarity_conditions(scene, choice.values), shared by the candidates.
+  Problem(const Scene& scene, const std::vector<Condition>& conditions, const SceneMaterial& candidate,
+          const ScaleChoice& choice, const MatchOptions& o, std::optional<Fluid> lab_fluid)
       : scene_(scene), candidate_(candidate), lab_fluid_(std::move(lab_fluid)), base_(choice.values) {
     auto add = [&](const ScaleVariable& v, bool is_free) {
       if (!is_free) return;
@@ -66,12 +67,38 @@ class Problem {
     add(choice.alpha, alpha_free_);
     add(choice.centrifuge_factor, n_free_);
     add(choice.time_factor, lambda_free_);
+    if (scene.has(Effect::gravity)) {
+      const EffectRule& g = rule_for(Effect::gravity);
+      gravity_alpha_exponent_ = g.alpha_exponent;
+      gravity_lambda_exponent_ = g.lambda_exponent;
+    }
     if (scene.has(Effect::hertz) && scene.impact_speeds) {
       // DESIGN.md §2: quasi-static Hertz needs g << c; never ask more than the original has.
       const double c0 = std::sqrt(scene.particles.youngs_modulus_pa / scene.particles.density_kg_m3);
       speed_limit_ = std::max(o.max_speed_over_sound_speed, scene.impact_speeds->max_m_s / c0);
       sound_speed_ = std::sqrt(candidate.youngs_modulus_pa / candidate.density_kg_m3);
     }
+    // Which conditions there are, their original and candidate values and exponents do not depend
+    // on the scale variables: an evaluation is arithmetic only.
+    for (const Condition& c : conditions) {
+      Term t;
+      t.stage = is_stage_one(c) ? 1 : 2;
+      t.environment = c.subject == "environment";
+      t.original = c.original_value;
+      t.alpha_power = index_of(alpha_exponents_, c.alpha_exponent);
+      t.lambda_power = index_of(lambda_exponents_, c.lambda_exponent);
+      if (!t.environment) {
+        const std::optional<double> value = property_value(c.property, candidate_, lab_fluid_);
+        t.known = value.has_value();
+        t.candidate = value.value_or(0.0);
+      }
+      if (t.known) ++known_[t.stage - 1];
+      terms_.push_back(t);
+    }
+    residuals_[0].resize(known_[0]);
+    residuals_[1].resize(known_[1]);
+    alpha_powers_.resize(alpha_exponents_.size());
+    lambda_powers_.resize(lambda_exponents_.size());
   }
 
   std::size_t dimension() const { return names_.size(); }
@@ -90,8 +117,7 @@ class Problem {
     if (lambda_free_) v.time_factor = std::clamp(std::exp(x[i]), bound_lo_[i], bound_hi_[i]), ++i;
     if (scene_.has(Effect::gravity)) {
       // Lab gravity n G equals the scaled acceleration G alpha^a lambda^l (the gravity rule).
-      const EffectRule& g = rule_for(Effect::gravity);
-      v.time_factor = std::pow(v.centrifuge_factor / std::pow(v.alpha, g.alpha_exponent), 1.0 / g.lambda_exponent);
+      v.time_factor = std::pow(v.centrifuge_factor / std::pow(v.alpha, gravity_alpha_exponent_), 1.0 / gravity_lambda_exponent_);
     }
     return v;
   }
@@ -114,14 +140,30 @@ class Problem {
     return out;
   }
 
-  /// Known log-ratios of one stage, in condition order.
-  std::vector<double> residuals(const double* x, int stage) {
+  /// Known log-ratios of one stage, in condition order: the values mismatches() gives, by the
+  /// same arithmetic (similarity.cpp: required = original alpha^a lambda^l, then
+  /// ln(candidate / required)), without building the conditions. The optimisers evaluate the
+  /// objective and every constraint at the same point: the last point's residuals are kept.
+  /// The reference stays valid until the next call.
+  const std::vector<double>& residuals(const double* x, int stage) {
     ++evaluations;
-    std::vector<double> r;
-    for (const ConditionMismatch& m : mismatches(at(x))) {
-      if (m.stage == stage && m.log_ratio) r.push_back(*m.log_ratio);
+    const std::size_t n = dimension();
+    if (!cached_ || !std::equal(x, x + n, cached_x_.begin())) {
+      cached_x_.assign(x, x + n);
+      cached_ = true;
+      const ScaleVariables v = at(x);
+      // Conditions share exponents: each power once (the same doubles as one pow per condition).
+      for (std::size_t i = 0; i < alpha_exponents_.size(); ++i) alpha_powers_[i] = std::pow(v.alpha, alpha_exponents_[i]);
+      for (std::size_t i = 0; i < lambda_exponents_.size(); ++i) lambda_powers_[i] = std::pow(v.time_factor, lambda_exponents_[i]);
+      std::size_t k[2] = {0, 0};
+      for (const Term& t : terms_) {
+        if (!t.known) continue;
+        const double required = t.original * (alpha_powers_[t.alpha_power] * lambda_powers_[t.lambda_power]);
+        const double provided = t.environment ? v.centrifuge_factor * t.original : t.candidate;
+        residuals_[t.stage - 1][k[t.stage - 1]++] = std::log(provided / required);
+      }
     }
-    return r;
+    return residuals_[stage - 1];
   }
 
   double sum_of_squares(const double* x, int stage) {
@@ -140,14 +182,37 @@ class Problem {
   double speed_limit() const { return speed_limit_; }
 
  private:
+  // One condition of similarity_conditions(), reduced to what its log-ratio needs.
+  struct Term {
+    int stage = 1;
+    bool environment = false;  // gravity: provided n G, required G alpha^a lambda^l
+    bool known = true;         // the candidate (or its lab fluid) has the property
+    double original = 0.0;     // the original value (G for the environment)
+    double candidate = 0.0;
+    std::size_t alpha_power = 0, lambda_power = 0;  // indices into the distinct exponents
+  };
+  static std::size_t index_of(std::vector<double>& exponents, double e) {
+    const auto it = std::find(exponents.begin(), exponents.end(), e);
+    if (it != exponents.end()) return static_cast<std::size_t>(it - exponents.begin());
+    exponents.push_back(e);
+    return exponents.size() - 1;
+  }
+
   const Scene& scene_;
   const SceneMaterial& candidate_;
   std::optional<Fluid> lab_fluid_;
   ScaleVariables base_;
   bool alpha_free_ = false, n_free_ = false, lambda_free_ = false;
+  double gravity_alpha_exponent_ = 0.0, gravity_lambda_exponent_ = 1.0;
   std::vector<std::string> names_;
   std::vector<double> lo_, hi_, start_, bound_lo_, bound_hi_;
   double speed_limit_ = 0.0, sound_speed_ = 0.0;
+  std::vector<Term> terms_;
+  std::size_t known_[2] = {0, 0};
+  std::vector<double> residuals_[2];
+  std::vector<double> alpha_exponents_, lambda_exponents_, alpha_powers_, lambda_powers_;
+  std::vector<double> cached_x_;
+  bool cached_ = false;
 };
 
 // Solves the small symmetric system (J^T J + eps I) dx = -J^T r by Gaussian elimination.
@@ -228,7 +293,7 @@ struct HoldData {
 
 double hold_constraint(unsigned, const double* x, double*, void* data) {
   auto* d = static_cast<HoldData*>(data);
-  const std::vector<double> r = d->problem->residuals(x, 1);
+  const std::vector<double>& r = d->problem->residuals(x, 1);
   return d->sign * (r[d->index] - d->target) - kHoldTolerance;
 }
 
@@ -537,13 +602,14 @@ double unknown_cost(const UnknownSpread& s, double required) {
   return offset * offset + s.log_sd * s.log_sd;
 }
 
-CandidateMatch match_one_fluid(const Scene& scene, const SceneMaterial& candidate, const ScaleChoice& choice,
+CandidateMatch match_one_fluid(const Scene& scene, const std::vector<Condition>& conditions,
+                               const SceneMaterial& candidate, const ScaleChoice& choice,
                                const MatchOptions& o, CollisionEvaluator& evaluator, UnknownCosts& costs,
                                const std::optional<Fluid>& lab_fluid) {
   CandidateMatch m;
   m.material = candidate;
   m.category = candidate.category;
-  Problem p(scene, candidate, choice, o, lab_fluid);
+  Problem p(scene, conditions, candidate, choice, o, lab_fluid);
   m.optimizer.variables = p.names();
   std::vector<double> x;
   if (p.dimension() == 0) {
@@ -615,6 +681,24 @@ void check_plausibility(const Scene& scene, CandidateMatch& m) {
   }
 }
 
+// The sum of the squared known log-ratios of `conditions` (at any scale choice) for a candidate
+// and lab fluid at v, in condition order: what summing over the mismatches at v gives, bit for
+// bit (the same arithmetic as similarity_conditions and mismatch in similarity.cpp).
+double known_objective(const std::vector<Condition>& conditions, const SceneMaterial& candidate,
+                       const std::optional<Fluid>& lab_fluid, const ScaleVariables& v) {
+  double s = 0.0;
+  for (const Condition& c : conditions) {
+    const bool environment = c.subject == "environment";
+    const std::optional<double> value =
+        environment ? std::optional<double>(v.centrifuge_factor * c.original_value) : property_value(c.property, candidate, lab_fluid);
+    if (!value) continue;
+    const double required = c.original_value * (std::pow(v.alpha, c.alpha_exponent) * std::pow(v.time_factor, c.lambda_exponent));
+    const double r = std::log(*value / required);
+    s += r * r;
+  }
+  return s;
+}
+
 bool has_fluid_effect(const Scene& scene) { return scene.has(Effect::stokes_drag) || scene.has(Effect::buoyancy); }
 
 // With a fluid effect and lab fluids to choose from, the fluid is a search variable too: the
@@ -622,24 +706,21 @@ bool has_fluid_effect(const Scene& scene) { return scene.has(Effect::stokes_drag
 // (smallest objective; the first of equal ones) is kept.
 CandidateMatch match_one(const Scene& scene, const SceneMaterial& candidate, const ScaleChoice& choice,
                          const MatchOptions& o, CollisionEvaluator& evaluator, UnknownCosts& costs) {
+  // The conditions' structure and original values are the same at every scale choice.
+  const std::vector<Condition> conditions = similarity_conditions(scene, choice.values);
   if (!has_fluid_effect(scene) || o.lab_fluids.empty()) {
-    return match_one_fluid(scene, candidate, choice, o, evaluator, costs, scene.fluid);
+    return match_one_fluid(scene, conditions, candidate, choice, o, evaluator, costs, scene.fluid);
   }
   // Screening: every viable fluid's known objective at the scale variables optimised with the
   // scene's own fluid (cheap: no optimisation, no collision), then the full search with the
   // kFluidShortlist best of them (docs/ranking.md).
   constexpr std::size_t kFluidShortlist = 3;
-  const CandidateMatch base = match_one_fluid(scene, candidate, choice, o, evaluator, costs, scene.fluid);
+  const CandidateMatch base = match_one_fluid(scene, conditions, candidate, choice, o, evaluator, costs, scene.fluid);
   std::vector<std::pair<double, const FluidRecord*>> screened;
   for (const FluidRecord& f : o.lab_fluids) {
     if (scene.has(Effect::stokes_drag) && !f.dynamic_viscosity_pa_s) continue;
     if (scene.has(Effect::buoyancy) && !f.density_kg_m3) continue;
-    const Problem p(scene, candidate, choice, o, Fluid{f.dynamic_viscosity_pa_s, f.density_kg_m3});
-    double objective = 0.0;
-    for (const ConditionMismatch& m : p.mismatches(base.scale)) {
-      if (m.log_ratio) objective += *m.log_ratio * *m.log_ratio;
-    }
-    screened.emplace_back(objective, &f);
+    screened.emplace_back(known_objective(conditions, candidate, Fluid{f.dynamic_viscosity_pa_s, f.density_kg_m3}, base.scale), &f);
   }
   if (screened.empty()) return base;
   std::stable_sort(screened.begin(), screened.end(),
@@ -647,7 +728,7 @@ CandidateMatch match_one(const Scene& scene, const SceneMaterial& candidate, con
   std::optional<CandidateMatch> best;
   for (std::size_t i = 0; i < screened.size() && i < kFluidShortlist; ++i) {
     const FluidRecord& f = *screened[i].second;
-    CandidateMatch m = match_one_fluid(scene, candidate, choice, o, evaluator, costs,
+    CandidateMatch m = match_one_fluid(scene, conditions, candidate, choice, o, evaluator, costs,
                                        Fluid{f.dynamic_viscosity_pa_s, f.density_kg_m3});
     if (!best || m.objective < best->objective) {
       m.lab_fluid = f;

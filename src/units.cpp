@@ -1,6 +1,7 @@
 #include "grainscale/units.hpp"
 
 #include <array>
+#include <iterator>
 #include <cerrno>
 #include <cctype>
 #include <cmath>
@@ -11,6 +12,7 @@
 #include "grainscale/error.hpp"
 #include "grainscale/numeric_format.hpp"
 #include "udunits_handles.hpp"
+#include "units_detail.hpp"
 
 #ifndef GRAINSCALE_UDUNITS2_XML
 #define GRAINSCALE_UDUNITS2_XML "/usr/share/xml/udunits/udunits2.xml"
@@ -131,7 +133,60 @@ class UnitSystem {
   std::array<detail::UtUnit, kDimensions.size()> si_;
 };
 
+// Common units, converted without UDUNITS-2 (units_detail.hpp): reading udunits2.xml costs about
+// 25 million instructions (4 ms), a quarter of a default `grainscale plan` (docs/PERFORMANCE.md),
+// and these spellings are what scenes use. Slopes: UDUNITS-2's converters, printed with %a
+// (ut_get_converter to the SI unit; cv_get_expression gave "x" or "<slope>*x" for every entry).
+constexpr detail::CommonUnit kCommonUnits[] = {
+    {"m", Dimension::length, 0x1p+0},
+    {"cm", Dimension::length, 0x1.47ae147ae147bp-7},
+    {"mm", Dimension::length, 0x1.0624dd2f1a9fcp-10},
+    {"um", Dimension::length, 0x1.0c6f7a0b5ed8dp-20},
+    {"km", Dimension::length, 0x1.f4p+9},
+    {"s", Dimension::time, 0x1p+0},
+    {"ms", Dimension::time, 0x1.0624dd2f1a9fcp-10},
+    {"us", Dimension::time, 0x1.0c6f7a0b5ed8dp-20},
+    {"min", Dimension::time, 0x1.ep+5},
+    {"h", Dimension::time, 0x1.c2p+11},
+    {"m/s", Dimension::speed, 0x1p+0},
+    {"cm/s", Dimension::speed, 0x1.47ae147ae147bp-7},
+    {"mm/s", Dimension::speed, 0x1.0624dd2f1a9fcp-10},
+    {"m/s^2", Dimension::acceleration, 0x1p+0},
+    {"Pa", Dimension::pressure, 0x1p+0},
+    {"kPa", Dimension::pressure, 0x1.f4p+9},
+    {"MPa", Dimension::pressure, 0x1.e848p+19},
+    {"GPa", Dimension::pressure, 0x1.dcd65p+29},
+    {"kg/m^3", Dimension::density, 0x1p+0},
+    {"g/cm^3", Dimension::density, 0x1.f3fffffffffffp+9},
+    {"J/m^2", Dimension::surface_energy, 0x1p+0},
+    {"mJ/m^2", Dimension::surface_energy, 0x1.0624dd2f1a9fcp-10},
+    {"N/m", Dimension::surface_energy, 0x1p+0},
+    {"Pa s", Dimension::dynamic_viscosity, 0x1p+0},
+    {"mPa s", Dimension::dynamic_viscosity, 0x1.0624dd2f1a9fcp-10},
+    {"rad", Dimension::plane_angle, 0x1p+0},
+    {"deg", Dimension::plane_angle, 0x1.1df46a2529d39p-6},
+};
+
+// The slope of a common unit of dimension d; none for any other spelling, another dimension, or
+// when UDUNITS2_XML_PATH names another unit database (whose definitions the table does not know).
+const detail::CommonUnit* common_unit(const std::string& unit_text, Dimension d) {
+  if (const char* env = std::getenv("UDUNITS2_XML_PATH"); env && *env) return nullptr;
+  for (const detail::CommonUnit& u : kCommonUnits) {
+    if (u.dimension == d && unit_text == u.text) return &u;
+  }
+  return nullptr;
+}
+
 }  // namespace
+
+const std::vector<detail::CommonUnit>& detail::common_units() {
+  static const std::vector<CommonUnit> all(std::begin(kCommonUnits), std::end(kCommonUnits));
+  return all;
+}
+
+double detail::udunits_to_si(const std::string& text, double number, const std::string& unit_text, Dimension d) {
+  return UnitSystem::instance().to_si(text, number, unit_text, d);
+}
 
 const char* to_string(Dimension d) {
   switch (d) {
@@ -199,7 +254,9 @@ double parse_quantity(const std::string& text, Dimension expected) {
     throw InputError("\"" + text + "\" has no unit; " + expectation(expected) +
                      ", or a plain JSON number in " + si_unit(expected));
   }
-  const double value = UnitSystem::instance().to_si(text, number, unit_text, expected);
+  const detail::CommonUnit* common = common_unit(unit_text, expected);
+  // UDUNITS-2's scale converter computes slope * x: the same product, bit for bit.
+  const double value = common ? common->slope * number : detail::udunits_to_si(text, number, unit_text, expected);
   if (!std::isfinite(value)) {
     throw InputError("\"" + text + "\" is out of range after conversion to " +
                      std::string(si_unit(expected)));

@@ -3,9 +3,13 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <string>
 
 #include "grainscale/error.hpp"
+#include "units_detail.hpp"
 
 using grainscale::Dimension;
 using grainscale::InputError;
@@ -102,4 +106,29 @@ TEST_CASE("the number of a quantity is decimal: no hexadecimal, inf, nan or subn
   CHECK_THROWS_WITH(parse_quantity("0x10", Dimension::dimensionless), Catch::Matchers::Contains("hexadecimal"));
   CHECK(parse_quantity("0.5", Dimension::dimensionless) == 0.5);
   CHECK(parse_quantity("2e3 m", Dimension::length) == 2000.0);
+}
+
+// The common units are converted without UDUNITS-2 (src/units.cpp). The reference here is the
+// installed UDUNITS-2 itself (detail::udunits_to_si reads its XML database): every table entry
+// must give the same double, bit for bit, for numbers of every size, and its own dimension only.
+TEST_CASE("common units: the table gives UDUNITS-2's conversion bit for bit") {
+  REQUIRE(std::getenv("UDUNITS2_XML_PATH") == nullptr);  // the table is for the default database
+  const char* numbers[] = {"1", "0.3", "9.81", "2.65", "2e-5", "0.05", "123456.789", "7.3e-12", "3.1e19", "-4.5", "0"};
+  for (const grainscale::detail::CommonUnit& u : grainscale::detail::common_units()) {
+    CAPTURE(u.text);
+    CHECK(grainscale::detail::udunits_to_si(std::string("1 ") + u.text, 1.0, u.text, u.dimension) == u.slope);
+    for (const char* number : numbers) {
+      CAPTURE(number);
+      const std::string text = std::string(number) + " " + u.text;
+      const double udunits = grainscale::detail::udunits_to_si(text, std::strtod(number, nullptr), u.text, u.dimension);
+      const double table = parse_quantity(text, u.dimension);
+      CHECK(std::memcmp(&udunits, &table, sizeof table) == 0);
+    }
+    // Another dimension still goes to UDUNITS-2 and is refused there, with its message.
+    const Dimension other = u.dimension == Dimension::length ? Dimension::time : Dimension::length;
+    CHECK_THROWS_WITH(parse_quantity(std::string("1 ") + u.text, other), Catch::Contains("wrong dimension"));
+  }
+  // Spellings outside the table (spaces, exponents without ^, UTF-8) are UDUNITS-2's.
+  CHECK(parse_quantity("2 g cm-3", Dimension::density) == parse_quantity("2 g/cm^3", Dimension::density));
+  CHECK(parse_quantity("9.81 m s-2", Dimension::acceleration) == 9.81);
 }
