@@ -12,5 +12,6 @@ target_include_directories(bench_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/src)
 
 add_executable(bench_plan bench_plan.cpp)
 target_link_libraries(bench_plan PRIVATE grainscale::grainscale grainscale_warnings)
-target_compile_definitions(bench_plan PRIVATE GRAINSCALE_CLI="$<TARGET_FILE:grainscale_cli>")
+target_compile_definitions(bench_plan PRIVATE GRAINSCALE_CLI="$<TARGET_FILE:grainscale_cli>"
+                           GRAINSCALE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(bench_plan grainscale_cli)

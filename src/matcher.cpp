@@ -15,6 +15,7 @@
 #include "grainscale/error.hpp"
 #include "grainscale/limits.hpp"
 #include "grainscale/numeric_format.hpp"
+#include "matcher_detail.hpp"
 
 namespace grainscale {
 namespace {
@@ -604,7 +605,7 @@ double unknown_cost(const UnknownSpread& s, double required) {
 
 CandidateMatch match_one_fluid(const Scene& scene, const std::vector<Condition>& conditions,
                                const SceneMaterial& candidate, const ScaleChoice& choice,
-                               const MatchOptions& o, CollisionEvaluator& evaluator, UnknownCosts& costs,
+                               const MatchOptions& o, UnknownCosts& costs,
                                const std::optional<Fluid>& lab_fluid) {
   CandidateMatch m;
   m.material = candidate;
@@ -640,9 +641,14 @@ CandidateMatch match_one_fluid(const Scene& scene, const std::vector<Condition>&
   }
   if (m.known_objective < kObjectiveNoise) m.known_objective = 0.0;
   m.objective = m.known_objective + m.assumed_cost;
-  m.restitution = compare_restitution(scene, candidate, m.scale, m.mismatches, o, evaluator, m.warnings);
+  // The restitution comparison does not enter the ranking: add_restitution, once ranked.
   check_plausibility(scene, m);
   return m;
+}
+
+// The restitution comparison of a matched candidate (its warnings after the optimiser's).
+void add_restitution(const Scene& scene, CandidateMatch& m, const MatchOptions& o, CollisionEvaluator& evaluator) {
+  m.restitution = compare_restitution(scene, m.material, m.scale, m.mismatches, o, evaluator, m.warnings);
 }
 
 // What makes a candidate implausible whatever its objective (docs/ranking.md): lab collisions past
@@ -705,17 +711,17 @@ bool has_fluid_effect(const Scene& scene) { return scene.has(Effect::stokes_drag
 // candidate is matched with each fluid that has the properties the effects need, and the best
 // (smallest objective; the first of equal ones) is kept.
 CandidateMatch match_one(const Scene& scene, const SceneMaterial& candidate, const ScaleChoice& choice,
-                         const MatchOptions& o, CollisionEvaluator& evaluator, UnknownCosts& costs) {
+                         const MatchOptions& o, UnknownCosts& costs) {
   // The conditions' structure and original values are the same at every scale choice.
   const std::vector<Condition> conditions = similarity_conditions(scene, choice.values);
   if (!has_fluid_effect(scene) || o.lab_fluids.empty()) {
-    return match_one_fluid(scene, conditions, candidate, choice, o, evaluator, costs, scene.fluid);
+    return match_one_fluid(scene, conditions, candidate, choice, o, costs, scene.fluid);
   }
   // Screening: every viable fluid's known objective at the scale variables optimised with the
   // scene's own fluid (cheap: no optimisation, no collision), then the full search with the
   // kFluidShortlist best of them (docs/ranking.md).
   constexpr std::size_t kFluidShortlist = 3;
-  const CandidateMatch base = match_one_fluid(scene, conditions, candidate, choice, o, evaluator, costs, scene.fluid);
+  const CandidateMatch base = match_one_fluid(scene, conditions, candidate, choice, o, costs, scene.fluid);
   std::vector<std::pair<double, const FluidRecord*>> screened;
   for (const FluidRecord& f : o.lab_fluids) {
     if (scene.has(Effect::stokes_drag) && !f.dynamic_viscosity_pa_s) continue;
@@ -728,7 +734,7 @@ CandidateMatch match_one(const Scene& scene, const SceneMaterial& candidate, con
   std::optional<CandidateMatch> best;
   for (std::size_t i = 0; i < screened.size() && i < kFluidShortlist; ++i) {
     const FluidRecord& f = *screened[i].second;
-    CandidateMatch m = match_one_fluid(scene, conditions, candidate, choice, o, evaluator, costs,
+    CandidateMatch m = match_one_fluid(scene, conditions, candidate, choice, o, costs,
                                        Fluid{f.dynamic_viscosity_pa_s, f.density_kg_m3});
     if (!best || m.objective < best->objective) {
       m.lab_fluid = f;
@@ -736,6 +742,23 @@ CandidateMatch match_one(const Scene& scene, const SceneMaterial& candidate, con
     }
   }
   return *best;
+}
+
+// What rank_candidates and mark_near_ties read (and the material, to match the candidate again).
+CandidateMatch ranking_part(CandidateMatch&& m) {
+  CandidateMatch r;
+  r.material = std::move(m.material);
+  r.category = std::move(m.category);
+  r.is_original = m.is_original;
+  r.scale = m.scale;
+  r.objective = m.objective;
+  r.known_objective = m.known_objective;
+  r.assumed_cost = m.assumed_cost;
+  r.known_conditions = m.known_conditions;
+  r.unknown_conditions = std::move(m.unknown_conditions);
+  r.demotion_reasons = std::move(m.demotion_reasons);
+  r.damping_checked = m.damping_checked;
+  return r;
 }
 
 // The practical order of tied candidates (docs/ranking.md): the original material first (no
@@ -756,19 +779,41 @@ bool ties(double a, double b) { return std::abs(a - b) <= std::max(kObjectiveNoi
 }  // namespace
 
 // Plausible candidates first; within each part by objective, ties in the practical order.
+// Sorted through an index (the same stable order), then each candidate moved once: a large
+// database's candidates are not moved O(N log N) times.
 void rank_candidates(std::vector<CandidateMatch>& c) {
-  std::stable_sort(c.begin(), c.end(), [](const CandidateMatch& a, const CandidateMatch& b) {
+  std::vector<std::size_t> order(c.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t ia, std::size_t ib) {
+    const CandidateMatch& a = c[ia];
+    const CandidateMatch& b = c[ib];
     if (a.demotion_reasons.empty() != b.demotion_reasons.empty()) return a.demotion_reasons.empty();
     return a.objective < b.objective;
   });
-  for (std::size_t i = 0; i < c.size();) {
+  for (std::size_t i = 0; i < order.size();) {
+    const CandidateMatch& first = c[order[i]];
     std::size_t j = i + 1;
-    while (j < c.size() && c[j].demotion_reasons.empty() == c[i].demotion_reasons.empty() &&
-           ties(c[j].objective, c[i].objective)) {
+    while (j < order.size() && c[order[j]].demotion_reasons.empty() == first.demotion_reasons.empty() &&
+           ties(c[order[j]].objective, first.objective)) {
       ++j;
     }
-    std::stable_sort(c.begin() + static_cast<long>(i), c.begin() + static_cast<long>(j), practical_order);
+    std::stable_sort(order.begin() + static_cast<long>(i), order.begin() + static_cast<long>(j),
+                     [&](std::size_t a, std::size_t b) { return practical_order(c[a], c[b]); });
     i = j;
+  }
+  // Position k receives candidate order[k]: follow each cycle of the permutation.
+  std::vector<bool> placed(c.size(), false);
+  for (std::size_t start = 0; start < c.size(); ++start) {
+    if (placed[start]) continue;
+    CandidateMatch held = std::move(c[start]);
+    std::size_t k = start;
+    while (order[k] != start) {
+      c[k] = std::move(c[order[k]]);
+      placed[k] = true;
+      k = order[k];
+    }
+    c[k] = std::move(held);
+    placed[k] = true;
   }
   for (std::size_t i = 0; i < c.size(); ++i) c[i].rank = static_cast<int>(i + 1);
 }
@@ -797,6 +842,7 @@ void mark_near_ties(std::vector<CandidateMatch>& c, double relative) {
     while (hi + 1 < order.size() && near(value(order[hi + 1]), o)) ++hi;
     CandidateMatch& m = c[order[k]];
     m.near_tie_count = hi - lo;
+    if (order[k] >= kDetailedCandidates && !m.is_original) continue;
     std::vector<std::size_t> window;
     for (std::size_t w = lo; w <= hi; ++w) {
       if (w != k) window.push_back(order[w]);
@@ -901,7 +947,13 @@ namespace {
 void propagate_uncertainty(const Scene& scene, std::vector<CandidateMatch>& c, const MatchOptions& o,
                            UnknownCosts& costs) {
   if (o.uncertainty_samples == 0 || c.empty()) return;
-  const std::size_t n = c.size(), k = c.front().mismatches.size();
+  // The kDetailedCandidates best (and the original material wherever it is ranked): in order.
+  std::vector<CandidateMatch*> sampled;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (i < kDetailedCandidates || c[i].is_original) sampled.push_back(&c[i]);
+  }
+  auto cs = [&](std::size_t i) -> CandidateMatch& { return *sampled[i]; };
+  const std::size_t n = sampled.size(), k = c.front().mismatches.size();
   const double met = std::log1p(o.tolerance);
   // Per candidate and condition: the log-ratio, its own sigma, the original's sigma; unknown: sd.
   struct Term {
@@ -910,8 +962,8 @@ void propagate_uncertainty(const Scene& scene, std::vector<CandidateMatch>& c, c
   };
   std::vector<Term> terms(n * k);
   for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t j = 0; j < k && j < c[i].mismatches.size(); ++j) {
-      const ConditionMismatch& cm = c[i].mismatches[j];
+    for (std::size_t j = 0; j < k && j < cs(i).mismatches.size(); ++j) {
+      const ConditionMismatch& cm = cs(i).mismatches[j];
       Term& t = terms[i * k + j];
       t.environment = cm.condition.subject == "environment";
       if (t.environment) {
@@ -922,11 +974,11 @@ void propagate_uncertainty(const Scene& scene, std::vector<CandidateMatch>& c, c
       t.original = relative_uncertainty(cm.condition.property, original);
       if (cm.log_ratio) {
         t.m = *cm.log_ratio;
-        t.own = c[i].is_original ? 0.0 : relative_uncertainty(cm.condition.property, c[i].material, c[i].lab_fluid);
-        if (c[i].is_original) t.original = 0.0;  // the same material: its draw cancels
+        t.own = cs(i).is_original ? 0.0 : relative_uncertainty(cm.condition.property, cs(i).material, cs(i).lab_fluid);
+        if (cs(i).is_original) t.original = 0.0;  // the same material: its draw cancels
       } else {
         t.known = false;
-        t.m = unknown_cost(costs.spread(cm.condition.property, c[i].category), cm.condition.required_value);
+        t.m = unknown_cost(costs.spread(cm.condition.property, cs(i).category), cm.condition.required_value);
       }
     }
   }
@@ -968,15 +1020,15 @@ void propagate_uncertainty(const Scene& scene, std::vector<CandidateMatch>& c, c
     u.probability_best = best_count[i] / samples;
     u.probability_beats_recommended = i == 0 ? 0.0 : beats_first[i] / samples;
     u.indistinguishable_from_best = i == 0 || u.probability_beats_recommended >= kIndistinguishableProbability;
-    for (std::size_t j = 0; j < k && j < c[i].mismatches.size(); ++j) {
-      const ConditionMismatch& cm = c[i].mismatches[j];
+    for (std::size_t j = 0; j < k && j < cs(i).mismatches.size(); ++j) {
+      const ConditionMismatch& cm = cs(i).mismatches[j];
       if (cm.condition.subject == "environment") continue;
       ConditionProbability p;
       p.condition = cm.condition.subject + " " + to_string(cm.condition.property);
       if (terms[i * k + j].known) p.probability = met_count[i * k + j] / samples;
       u.conditions.push_back(p);
     }
-    c[i].uncertainty = u;
+    cs(i).uncertainty = u;
   }
 }
 
@@ -1020,10 +1072,19 @@ CandidateMatch match_candidate(const Scene& scene, const SceneMaterial& candidat
   scene.validate();
   CollisionEvaluator evaluator(options.restitution);
   UnknownCosts costs;
-  return match_one(scene, candidate, choose_scale_variables(scene), options, evaluator, costs);
+  CandidateMatch m = match_one(scene, candidate, choose_scale_variables(scene), options, costs);
+  add_restitution(scene, m, options, evaluator);
+  return m;
 }
 
 MatchResult match_materials(const Scene& scene, const MaterialDatabase& db, const MatchOptions& options) {
+  options.validate();
+  scene.validate();
+  return detail::match_materials_in(scene, db.all(), db, options);
+}
+
+MatchResult detail::match_materials_in(const Scene& scene, std::vector<Material> rows, const MaterialDatabase& db,
+                                       const MatchOptions& options) {
   options.validate();
   scene.validate();
   MatchResult r;
@@ -1064,39 +1125,64 @@ MatchResult match_materials(const Scene& scene, const MaterialDatabase& db, cons
   const std::string original_name = lower(scene.particles.name);
   std::vector<std::pair<SceneMaterial, std::string>> pool;
   std::optional<std::string> original_category;
-  const std::vector<Material> rows = db.all();
-  for (const Material& row : rows) {
+  UnknownCosts costs(rows);
+  pool.reserve(rows.size());
+  for (Material& row : rows) {
     if (lower(row.name) == original_name) original_category = row.category;
     if (!row.poisson_ratio) {
       ++r.skipped_without_poisson_ratio;
-      continue;
+    } else if (lower(row.name) != original_name && passes(row.name, row.category)) {
+      // (the scene's own version of the original, with its inline values, is added below)
+      pool.emplace_back(scene_material_from(row), row.category);
     }
-    if (lower(row.name) == original_name) continue;  // the scene's version (with its inline values) is added below
-    if (passes(row.name, row.category)) pool.emplace_back(scene_material_from(row), row.category);
+    // A large user database: each row released once it is a candidate (moved out and destroyed;
+    // assigning an empty row would keep the strings' capacity).
+    { const Material released = std::move(row); }
   }
+  std::vector<Material>().swap(rows);
   const bool original_passes = passes(scene.particles.name, original_category.value_or(""));
   if (pool.empty() && !original_passes) {
     throw InputError(std::string(options.category ? "--category" : "/candidates") +
                      ": the filter leaves no database material with a Poisson ratio");
   }
 
-  UnknownCosts costs(rows);
   MatchOptions o = options;
   if (o.lab_fluids.empty() && has_fluid_effect(scene)) o.lab_fluids = db.fluids();
   CollisionEvaluator evaluator(o.restitution);
   {
     SceneMaterial original = scene.particles;
     if (original.category.empty()) original.category = original_category.value_or("");
-    CandidateMatch m = match_one(scene, original, r.scale, o, evaluator, costs);
+    CandidateMatch m = match_one(scene, original, r.scale, o, costs);
     m.is_original = true;
     if (original_passes) r.candidates.push_back(m);
     r.original = std::move(m);
   }
+  // A database with more candidates than kDetailedCandidates (a large user database): each
+  // candidate is kept with what the ranking needs only, and the kDetailedCandidates best are
+  // matched again in full once ranked (the match is deterministic: the same result), so memory
+  // does not grow with the per-condition detail of every row.
+  const bool compact = r.candidates.size() + pool.size() > kDetailedCandidates;
+  r.candidates.reserve(r.candidates.size() + pool.size());
   for (auto& [material, category] : pool) {
     material.category = category;
-    r.candidates.push_back(match_one(scene, material, r.scale, o, evaluator, costs));
+    CandidateMatch m = match_one(scene, material, r.scale, o, costs);
+    { const SceneMaterial released = std::move(material); }  // copied into the candidate
+    r.candidates.push_back(compact ? ranking_part(std::move(m)) : std::move(m));
   }
   rank_candidates(r.candidates);
+  if (compact) {
+    for (std::size_t i = 0; i < r.candidates.size() && i < kDetailedCandidates; ++i) {
+      CandidateMatch& c = r.candidates[i];
+      if (c.is_original) continue;  // kept in full
+      const int rank = c.rank;
+      c = match_one(scene, c.material, r.scale, o, costs);
+      c.rank = rank;
+    }
+  }
+  for (std::size_t i = 0; i < r.candidates.size(); ++i) {
+    if (i < kDetailedCandidates || r.candidates[i].is_original) add_restitution(scene, r.candidates[i], o, evaluator);
+  }
+  if (!original_passes) add_restitution(scene, *r.original, o, evaluator);
   mark_near_ties(r.candidates, o.near_tie_relative);
   propagate_uncertainty(scene, r.candidates, o, costs);
   for (const CandidateMatch& c : r.candidates) {

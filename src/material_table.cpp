@@ -166,10 +166,19 @@ std::vector<std::string> split_aliases(const std::string& joined) {
 }
 
 std::vector<Material> read_all_materials(const Connection& db, MaterialOrigin origin) {
-  Statement s(db, select_all(db));
   std::vector<Material> out;
-  while (s.step("cannot read the materials")) out.push_back(material_of_row(db, s, origin));
+  append_all_materials(db, origin, out);
   return out;
+}
+
+void append_all_materials(const Connection& db, MaterialOrigin origin, std::vector<Material>& out) {
+  // Room for every row first: a large user database is not moved row by row on each growth.
+  Statement count(db, "SELECT count(*) FROM materials");
+  if (count.step("cannot read the materials")) {
+    out.reserve(out.size() + static_cast<std::size_t>(std::max(0LL, count.column_int(0))));
+  }
+  Statement s(db, select_all(db));
+  while (s.step("cannot read the materials")) out.push_back(material_of_row(db, s, origin));
 }
 
 std::optional<Material> find_material(const Connection& db, const std::string& name, MaterialOrigin origin) {

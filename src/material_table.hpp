@@ -34,6 +34,8 @@ std::vector<std::string> split_aliases(const std::string& joined);
 
 /// Every row, in id order.
 std::vector<Material> read_all_materials(const Connection& db, MaterialOrigin origin);
+/// The same rows appended to `out`.
+void append_all_materials(const Connection& db, MaterialOrigin origin, std::vector<Material>& out);
 /// The row whose name equals `name` (NOCASE), else the first whose aliases hold `name` (ignoring
 /// ASCII case).
 std::optional<Material> find_material(const Connection& db, const std::string& name, MaterialOrigin origin);

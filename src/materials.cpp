@@ -257,10 +257,7 @@ std::vector<FluidRecord> MaterialDatabase::fluids() const {
 
 std::vector<Material> MaterialDatabase::all() const {
   std::vector<Material> out = detail::read_all_materials(impl_->shipped, MaterialOrigin::shipped);
-  if (impl_->user_has_schema()) {
-    auto user = detail::read_all_materials(impl_->user, MaterialOrigin::user);
-    out.insert(out.end(), std::make_move_iterator(user.begin()), std::make_move_iterator(user.end()));
-  }
+  if (impl_->user_has_schema()) detail::append_all_materials(impl_->user, MaterialOrigin::user, out);
   return out;
 }
 

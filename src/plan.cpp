@@ -7,6 +7,7 @@
 
 #include "grainscale/error.hpp"
 #include "grainscale/numeric_format.hpp"
+#include "matcher_detail.hpp"
 #include "plan_limits.hpp"
 
 namespace grainscale {
@@ -65,8 +66,17 @@ std::string fluid_mismatch_warning(const Scene& scene, const CandidateMatch& bes
 
 Plan make_plan(const Scene& scene, const MaterialDatabase& db, const PlanOptions& options, bool default_scene) {
   options.validate();
-  MatchResult match = match_materials(scene, db, options.match);
   Plan p;
+  // The database is read once: its summary and the rows the limits need are kept, and the rows
+  // go to the matcher (which releases them once its candidates are made).
+  std::vector<Material> rows = db.all();
+  for (const Material& row : rows) {
+    if (!row.poisson_ratio) continue;
+    p.database.push_back({row.name, row.category, row.density_kg_m3,
+                          row.youngs_modulus_pa / (1.0 - *row.poisson_ratio * *row.poisson_ratio)});
+  }
+  const std::vector<Material> limit_rows = detail::rows_for_limits(scene, rows);
+  MatchResult match = detail::match_materials_in(scene, std::move(rows), db, options.match);
   p.scene_name = scene.name;
   p.scene_description = scene.description;
   p.default_scene = default_scene;
@@ -85,7 +95,11 @@ Plan make_plan(const Scene& scene, const MaterialDatabase& db, const PlanOptions
     if (c.is_original) p.original = c;
   }
   if (!p.original) p.original = match.original;
-  const CandidateMatch& best = match.candidates.front();
+  const std::size_t n = std::min(options.top, match.candidates.size());
+  p.candidates.assign(match.candidates.begin(), match.candidates.begin() + static_cast<long>(n));
+  // The rest is not needed: released before the database is read again (large user databases).
+  std::vector<CandidateMatch>().swap(match.candidates);
+  const CandidateMatch& best = p.candidates.front();
   p.scale = best.scale;
 
   // The naive-scaling prediction and the scaled lengths and times, at the recommended variables.
@@ -108,9 +122,6 @@ Plan make_plan(const Scene& scene, const MaterialDatabase& db, const PlanOptions
     }
   }
 
-  const std::size_t n = std::min(options.top, match.candidates.size());
-  p.candidates.assign(match.candidates.begin(), match.candidates.begin() + static_cast<long>(n));
-
   if (best.restitution && !best.restitution->samples.empty()) {
     const std::vector<RestitutionSample>& s = best.restitution->samples;
     const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(options.lab_speed_samples), s.size());
@@ -122,13 +133,6 @@ Plan make_plan(const Scene& scene, const MaterialDatabase& db, const PlanOptions
     double shortest = std::numeric_limits<double>::infinity();
     for (const RestitutionSample& x : s) shortest = std::min(shortest, x.scaled_physical_duration_s);
     if (std::isfinite(shortest) && shortest > 0.0) p.min_frame_rate_hz = options.frames_per_collision / shortest;
-  }
-
-  const std::vector<Material> rows = db.all();
-  for (const Material& row : rows) {
-    if (!row.poisson_ratio) continue;
-    p.database.push_back({row.name, row.category, row.density_kg_m3,
-                          row.youngs_modulus_pa / (1.0 - *row.poisson_ratio * *row.poisson_ratio)});
   }
 
   for (const std::string& w : p.naive.warnings) p.warnings.push_back("original system: " + w);
@@ -155,7 +159,7 @@ Plan make_plan(const Scene& scene, const MaterialDatabase& db, const PlanOptions
   if (has_fluid_effect_mismatch(best, options.match.tolerance)) {
     p.warnings.push_back(fluid_mismatch_warning(scene, best, options.match.tolerance));
   }
-  p.limits = detail::assess_limits(scene, best, options.match.tolerance, rows, p.warnings);
+  p.limits = detail::assess_limits(scene, best, options.match.tolerance, limit_rows, p.warnings);
   p.mismatch_budget = detail::mismatch_budget(scene, best, p.limits);
   p.damping_checked = best.damping_checked;
   if (!scene.has(Effect::viscoelastic)) {

@@ -77,6 +77,12 @@ std::string yield_bound_note(const System& o, const std::string& category, const
          " m/s (the scene's impact speeds reach " + brief(o.max_speed_m_s) + " m/s)";
 }
 
+// The rows yield_bound_note can pick for the original material: the same test as there.
+bool bounds_yield_of(const SceneMaterial& original, const std::string& key, const Material& m) {
+  return m.yield_strength_pa &&
+         (lower(m.name).find(key) != std::string::npos || (!original.category.empty() && m.category == original.category));
+}
+
 void assess_yield(const Scene& scene, const System& o, const System& l, const CandidateMatch& best,
                   const std::vector<Material>& rows, PlanLimits& p, std::vector<std::string>& warnings) {
   p.original_yield_speed_m_s = first_yield_speed_m_s(*o.material, o.radius_m);
@@ -208,6 +214,15 @@ std::string advice_for(Property p) {
 }
 
 }  // namespace
+
+std::vector<Material> rows_for_limits(const Scene& scene, const std::vector<Material>& rows) {
+  const std::string key = lower(scene.particles.name);
+  std::vector<Material> out;
+  for (const Material& m : rows) {
+    if (bounds_yield_of(scene.particles, key, m)) out.push_back(m);
+  }
+  return out;
+}
 
 PlanLimits assess_limits(const Scene& scene, const CandidateMatch& best, double tolerance,
                          const std::vector<Material>& rows, std::vector<std::string>& warnings) {

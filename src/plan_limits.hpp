@@ -9,6 +9,10 @@
 
 namespace grainscale::detail {
 
+/// The rows assess_limits reads for `scene` (those with a yield strength that share the original's
+/// name or category), in database order: assess_limits gives the same result with these as with all.
+std::vector<Material> rows_for_limits(const Scene& scene, const std::vector<Material>& rows);
+
 /// Limits of the original system and of `best`'s lab system; appends the warnings they raise.
 /// `rows` (the database) bound the original's first-yield speed when its own yield strength is unknown.
 PlanLimits assess_limits(const Scene& scene, const CandidateMatch& best, double tolerance,

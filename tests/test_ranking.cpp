@@ -215,3 +215,54 @@ TEST_CASE("relative uncertainty by provenance: stated where given, else the docu
   CHECK(relative_uncertainty(Property::damping, m) == Approx(0.20));
   CHECK(relative_uncertainty(Property::friction, m) == Approx(0.30));
 }
+
+TEST_CASE("more candidates than kDetailedCandidates: all ranked, the best in full, the rest compact") {
+  // 1100 user copies of PMMA with Young's moduli spread over +-5 %: with the 66 shipped candidates
+  // more than kDetailedCandidates (docs/ranking.md, "Large databases").
+  TempDir dir;
+  MaterialDatabase db = test::user_db(dir.file("user.db"));
+  const Material pmma = *db.find("PMMA (acrylic)");
+  std::vector<Material> copies;
+  for (int i = 0; i < 1100; ++i) {
+    Material m = pmma;
+    m.name = "PMMA copy " + std::to_string(i);
+    m.aliases.clear();
+    m.youngs_modulus_pa *= 0.95 + 0.1 * ((i * 7919) % 1100) / 1100.0;
+    copies.push_back(m);
+  }
+  db.add_all(copies);
+  const Scene scene = parse(default_plan_scene_json());
+  MatchOptions o;
+  o.uncertainty_samples = 20;
+  const MatchResult shipped_only = match_materials(scene, MaterialDatabase());
+  const MatchResult r = match_materials(scene, db, o);
+  REQUIRE(r.candidates.size() == shipped_only.candidates.size() + 1100);
+  REQUIRE(r.candidates.size() > kDetailedCandidates);
+  for (std::size_t i = 0; i < r.candidates.size(); ++i) {
+    const CandidateMatch& c = r.candidates[i];
+    CAPTURE(i, c.material.name);
+    CHECK(c.rank == static_cast<int>(i + 1));
+    const bool detailed = i < kDetailedCandidates || c.is_original;
+    CHECK(c.restitution.has_value() == detailed);
+    CHECK(c.uncertainty.has_value() == detailed);
+    CHECK(c.mismatches.empty() == !detailed);
+    if (!detailed) CHECK(c.near_tie_with.empty());
+    // Plausible first, then by objective (ties within 1e-9 relative may be in the practical order).
+    if (i + 1 < r.candidates.size() && c.demotion_reasons.empty() == r.candidates[i + 1].demotion_reasons.empty()) {
+      CHECK(c.objective <= r.candidates[i + 1].objective * (1 + 1e-9) + kObjectiveNoise);
+    }
+  }
+  // The detailed ones are what a single-candidate match gives (an independent path through
+  // match_candidate; its unknown costs use no database spreads, so only the known part is compared).
+  for (std::size_t i : {std::size_t{0}, std::size_t{499}, kDetailedCandidates - 1}) {
+    const CandidateMatch& c = r.candidates[i];
+    CAPTURE(i, c.material.name);
+    const CandidateMatch alone = match_candidate(scene, c.material, o);
+    CHECK(alone.known_objective == c.known_objective);
+    CHECK(alone.scale.alpha == c.scale.alpha);
+    REQUIRE(alone.restitution.has_value());
+    CHECK(alone.restitution->max_abs_diff == c.restitution->max_abs_diff);
+    REQUIRE(alone.mismatches.size() == c.mismatches.size());
+    for (std::size_t j = 0; j < c.mismatches.size(); ++j) CHECK(alone.mismatches[j].log_ratio == c.mismatches[j].log_ratio);
+  }
+}

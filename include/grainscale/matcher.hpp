@@ -142,6 +142,10 @@ inline constexpr double kIndistinguishableProbability = 0.05;
 /// Objectives below this are rounding noise and are 0; objectives closer than this (or 1e-9
 /// relative) are ties, ordered by the practical rule of docs/ranking.md.
 inline constexpr double kObjectiveNoise = 1e-12;
+/// Only the candidates ranked 1 to kDetailedCandidates (the most `--top` can print) get the
+/// restitution comparison, the uncertainty samples and the names of their near ties; every
+/// candidate is optimised, ranked and counted (docs/ranking.md, "Large databases").
+inline constexpr std::size_t kDetailedCandidates = 1000;
 
 struct CandidateMatch {
   SceneMaterial material;  ///< source = provenance of every number
@@ -158,7 +162,8 @@ struct CandidateMatch {
   double assumed_cost = 0.0;
   int known_conditions = 0;      ///< conditions checked with the candidate's data
   std::vector<std::string> unknown_conditions;  ///< property names the candidate lacks (assumed)
-  std::optional<CandidateUncertainty> uncertainty;  ///< empty with uncertainty_samples = 0
+  /// Empty with uncertainty_samples = 0, and past rank kDetailedCandidates.
+  std::optional<CandidateUncertainty> uncertainty;
   /// The lab fluid chosen for the candidate (its label), when the scene lists a fluid effect and
   /// the search had fluids to choose from.
   std::optional<FluidRecord> lab_fluid;
@@ -172,8 +177,10 @@ struct CandidateMatch {
   std::optional<double> lab_yield_speed_m_s;
   /// Empty when the scene has no viscoelastic effect; false: A unknown, ranked without it.
   std::optional<bool> damping_checked;
-  std::optional<RestitutionComparison> restitution;  ///< empty without hertz/radius/speeds
-  std::vector<std::string> near_tie_with;  ///< names of candidates within near_tie_relative (at most 20)
+  /// Empty without hertz/radius/speeds, and past rank kDetailedCandidates.
+  std::optional<RestitutionComparison> restitution;
+  /// Names of candidates within near_tie_relative (at most 20; none past rank kDetailedCandidates).
+  std::vector<std::string> near_tie_with;
   std::size_t near_tie_count = 0;          ///< how many there are in all
   std::vector<std::string> warnings;       ///< model validity of the scaled system
   OptimizerSummary optimizer;
