@@ -346,10 +346,29 @@ std::string run(nlopt::opt& opt, std::vector<double>& x) {
 // the quasi-static limit there is no feasible closed form: ISRES (a global evolutionary method
 // with inequality constraints; seeded, so runs are reproducible) looks for the feasible optimum
 // first and COBYLA polishes it.
-std::vector<double> optimise(Problem& p, const MatchOptions& o, OptimizerSummary& summary) {
-  std::vector<double> x = closed_form_start(p);
-  summary.start = "closed-form least-squares optimum of the scale conditions, clipped to the bounds";
+// Stage 1 (gravity and the elastic constant) does not involve the lab fluid: the fluid searches of
+// one candidate share it. The same deterministic runs, so the same point, messages and count.
+struct StageOne {
+  bool done = false;
+  std::vector<double> x;
+  std::string start, termination;
   std::vector<std::string> algorithms;
+  int evaluations = 0;
+};
+
+std::vector<double> optimise(Problem& p, const MatchOptions& o, OptimizerSummary& summary, StageOne& one) {
+  std::vector<double> x;
+  std::vector<std::string> algorithms;
+  if (one.done) {
+    x = one.x;
+    summary.start = one.start;
+    summary.termination = one.termination;
+    algorithms = one.algorithms;
+    p.evaluations += one.evaluations;
+  } else {
+  const int evaluations_before = p.evaluations;
+  x = closed_form_start(p);
+  summary.start = "closed-form least-squares optimum of the scale conditions, clipped to the bounds";
   if (p.has_speed_limit() && p.speed_limit_violation(x.data()) > 0.0) {
     nlopt::srand(20010701);
     nlopt::opt global = make_optimizer(nlopt::GN_ISRES, p, o.max_evaluations);
@@ -370,6 +389,8 @@ std::vector<double> optimise(Problem& p, const MatchOptions& o, OptimizerSummary
     local.set_initial_step(step);
     summary.termination = run(local, x);
     algorithms.push_back("LN_COBYLA");
+  }
+  one = {true, x, summary.start, summary.termination, algorithms, p.evaluations - evaluations_before};
   }
   // Stage 2 only when there are stage-2 conditions the candidate knows.
   const std::vector<double> held = p.residuals(x.data(), 1);
@@ -606,7 +627,7 @@ double unknown_cost(const UnknownSpread& s, double required) {
 CandidateMatch match_one_fluid(const Scene& scene, const std::vector<Condition>& conditions,
                                const SceneMaterial& candidate, const ScaleChoice& choice,
                                const MatchOptions& o, UnknownCosts& costs,
-                               const std::optional<Fluid>& lab_fluid) {
+                               const std::optional<Fluid>& lab_fluid, StageOne& stage_one) {
   CandidateMatch m;
   m.material = candidate;
   m.category = candidate.category;
@@ -618,7 +639,7 @@ CandidateMatch match_one_fluid(const Scene& scene, const std::vector<Condition>&
     m.optimizer.start = "the scene's scale variables";
     m.optimizer.termination = "not run";
   } else {
-    x = optimise(p, o, m.optimizer);
+    x = optimise(p, o, m.optimizer, stage_one);
   }
   m.optimizer.evaluations = p.evaluations;
   m.scale = p.at(x.data());
@@ -714,14 +735,15 @@ CandidateMatch match_one(const Scene& scene, const SceneMaterial& candidate, con
                          const MatchOptions& o, UnknownCosts& costs) {
   // The conditions' structure and original values are the same at every scale choice.
   const std::vector<Condition> conditions = similarity_conditions(scene, choice.values);
+  StageOne stage_one;
   if (!has_fluid_effect(scene) || o.lab_fluids.empty()) {
-    return match_one_fluid(scene, conditions, candidate, choice, o, costs, scene.fluid);
+    return match_one_fluid(scene, conditions, candidate, choice, o, costs, scene.fluid, stage_one);
   }
   // Screening: every viable fluid's known objective at the scale variables optimised with the
   // scene's own fluid (cheap: no optimisation, no collision), then the full search with the
   // kFluidShortlist best of them (docs/ranking.md).
   constexpr std::size_t kFluidShortlist = 3;
-  const CandidateMatch base = match_one_fluid(scene, conditions, candidate, choice, o, costs, scene.fluid);
+  const CandidateMatch base = match_one_fluid(scene, conditions, candidate, choice, o, costs, scene.fluid, stage_one);
   std::vector<std::pair<double, const FluidRecord*>> screened;
   for (const FluidRecord& f : o.lab_fluids) {
     if (scene.has(Effect::stokes_drag) && !f.dynamic_viscosity_pa_s) continue;
@@ -735,13 +757,13 @@ CandidateMatch match_one(const Scene& scene, const SceneMaterial& candidate, con
   for (std::size_t i = 0; i < screened.size() && i < kFluidShortlist; ++i) {
     const FluidRecord& f = *screened[i].second;
     CandidateMatch m = match_one_fluid(scene, conditions, candidate, choice, o, costs,
-                                       Fluid{f.dynamic_viscosity_pa_s, f.density_kg_m3});
+                                       Fluid{f.dynamic_viscosity_pa_s, f.density_kg_m3}, stage_one);
     if (!best || m.objective < best->objective) {
       m.lab_fluid = f;
       best = std::move(m);
     }
   }
-  return *best;
+  return std::move(*best);
 }
 
 // What rank_candidates and mark_near_ties read (and the material, to match the candidate again).
