@@ -2,6 +2,10 @@
 //
 // Parsing and conversion go through UDUNITS-2 (its XML database, by default
 // /usr/share/xml/udunits/udunits2.xml; the environment variable UDUNITS2_XML_PATH overrides it).
+// The database is read only when a unit string is not one of the common spellings ("m", "cm",
+// "s", "h", "m/s^2", "GPa", "g/cm^3", "mPa s", "deg", ...), which are converted with UDUNITS-2's
+// own factors (src/units.cpp; bit-identical, checked by tests/test_units.cpp) unless
+// UDUNITS2_XML_PATH is set.
 // The dimension of the unit is checked against what the caller expects: "5 kg" is not a length.
 #pragma once
 
