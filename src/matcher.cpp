@@ -15,6 +15,7 @@
 #include "grainscale/error.hpp"
 #include "grainscale/limits.hpp"
 #include "grainscale/numeric_format.hpp"
+#include "matcher_detail.hpp"
 
 namespace grainscale {
 namespace {
@@ -45,8 +46,9 @@ bool is_stage_one(const Condition& c) {
 // stage is a convex quadratic (with the quasi-static limit, a linear constraint) in x.
 class Problem {
  public:
-  Problem(const Scene& scene, const SceneMaterial& candidate, const ScaleChoice& choice, const MatchOptions& o,
-          std::optional<Fluid> lab_fluid)
+  /// `conditions`: similarity_conditions(scene, choice.values), shared by the candidates.
+  Problem(const Scene& scene, const std::vector<Condition>& conditions, const SceneMaterial& candidate,
+          const ScaleChoice& choice, const MatchOptions& o, std::optional<Fluid> lab_fluid)
       : scene_(scene), candidate_(candidate), lab_fluid_(std::move(lab_fluid)), base_(choice.values) {
     auto add = [&](const ScaleVariable& v, bool is_free) {
       if (!is_free) return;
@@ -66,12 +68,38 @@ class Problem {
     add(choice.alpha, alpha_free_);
     add(choice.centrifuge_factor, n_free_);
     add(choice.time_factor, lambda_free_);
+    if (scene.has(Effect::gravity)) {
+      const EffectRule& g = rule_for(Effect::gravity);
+      gravity_alpha_exponent_ = g.alpha_exponent;
+      gravity_lambda_exponent_ = g.lambda_exponent;
+    }
     if (scene.has(Effect::hertz) && scene.impact_speeds) {
       // DESIGN.md §2: quasi-static Hertz needs g << c; never ask more than the original has.
       const double c0 = std::sqrt(scene.particles.youngs_modulus_pa / scene.particles.density_kg_m3);
       speed_limit_ = std::max(o.max_speed_over_sound_speed, scene.impact_speeds->max_m_s / c0);
       sound_speed_ = std::sqrt(candidate.youngs_modulus_pa / candidate.density_kg_m3);
     }
+    // Which conditions there are, their original and candidate values and exponents do not depend
+    // on the scale variables: an evaluation is arithmetic only.
+    for (const Condition& c : conditions) {
+      Term t;
+      t.stage = is_stage_one(c) ? 1 : 2;
+      t.environment = c.subject == "environment";
+      t.original = c.original_value;
+      t.alpha_power = index_of(alpha_exponents_, c.alpha_exponent);
+      t.lambda_power = index_of(lambda_exponents_, c.lambda_exponent);
+      if (!t.environment) {
+        const std::optional<double> value = property_value(c.property, candidate_, lab_fluid_);
+        t.known = value.has_value();
+        t.candidate = value.value_or(0.0);
+      }
+      if (t.known) ++known_[t.stage - 1];
+      terms_.push_back(t);
+    }
+    residuals_[0].resize(known_[0]);
+    residuals_[1].resize(known_[1]);
+    alpha_powers_.resize(alpha_exponents_.size());
+    lambda_powers_.resize(lambda_exponents_.size());
   }
 
   std::size_t dimension() const { return names_.size(); }
@@ -90,8 +118,7 @@ class Problem {
     if (lambda_free_) v.time_factor = std::clamp(std::exp(x[i]), bound_lo_[i], bound_hi_[i]), ++i;
     if (scene_.has(Effect::gravity)) {
       // Lab gravity n G equals the scaled acceleration G alpha^a lambda^l (the gravity rule).
-      const EffectRule& g = rule_for(Effect::gravity);
-      v.time_factor = std::pow(v.centrifuge_factor / std::pow(v.alpha, g.alpha_exponent), 1.0 / g.lambda_exponent);
+      v.time_factor = std::pow(v.centrifuge_factor / std::pow(v.alpha, gravity_alpha_exponent_), 1.0 / gravity_lambda_exponent_);
     }
     return v;
   }
@@ -114,14 +141,30 @@ class Problem {
     return out;
   }
 
-  /// Known log-ratios of one stage, in condition order.
-  std::vector<double> residuals(const double* x, int stage) {
+  /// Known log-ratios of one stage, in condition order: the values mismatches() gives, by the
+  /// same arithmetic (similarity.cpp: required = original alpha^a lambda^l, then
+  /// ln(candidate / required)), without building the conditions. The optimisers evaluate the
+  /// objective and every constraint at the same point: the last point's residuals are kept.
+  /// The reference stays valid until the next call.
+  const std::vector<double>& residuals(const double* x, int stage) {
     ++evaluations;
-    std::vector<double> r;
-    for (const ConditionMismatch& m : mismatches(at(x))) {
-      if (m.stage == stage && m.log_ratio) r.push_back(*m.log_ratio);
+    const std::size_t n = dimension();
+    if (!cached_ || !std::equal(x, x + n, cached_x_.begin())) {
+      cached_x_.assign(x, x + n);
+      cached_ = true;
+      const ScaleVariables v = at(x);
+      // Conditions share exponents: each power once (the same doubles as one pow per condition).
+      for (std::size_t i = 0; i < alpha_exponents_.size(); ++i) alpha_powers_[i] = std::pow(v.alpha, alpha_exponents_[i]);
+      for (std::size_t i = 0; i < lambda_exponents_.size(); ++i) lambda_powers_[i] = std::pow(v.time_factor, lambda_exponents_[i]);
+      std::size_t k[2] = {0, 0};
+      for (const Term& t : terms_) {
+        if (!t.known) continue;
+        const double required = t.original * (alpha_powers_[t.alpha_power] * lambda_powers_[t.lambda_power]);
+        const double provided = t.environment ? v.centrifuge_factor * t.original : t.candidate;
+        residuals_[t.stage - 1][k[t.stage - 1]++] = std::log(provided / required);
+      }
     }
-    return r;
+    return residuals_[stage - 1];
   }
 
   double sum_of_squares(const double* x, int stage) {
@@ -140,14 +183,37 @@ class Problem {
   double speed_limit() const { return speed_limit_; }
 
  private:
+  // One condition of similarity_conditions(), reduced to what its log-ratio needs.
+  struct Term {
+    int stage = 1;
+    bool environment = false;  // gravity: provided n G, required G alpha^a lambda^l
+    bool known = true;         // the candidate (or its lab fluid) has the property
+    double original = 0.0;     // the original value (G for the environment)
+    double candidate = 0.0;
+    std::size_t alpha_power = 0, lambda_power = 0;  // indices into the distinct exponents
+  };
+  static std::size_t index_of(std::vector<double>& exponents, double e) {
+    const auto it = std::find(exponents.begin(), exponents.end(), e);
+    if (it != exponents.end()) return static_cast<std::size_t>(it - exponents.begin());
+    exponents.push_back(e);
+    return exponents.size() - 1;
+  }
+
   const Scene& scene_;
   const SceneMaterial& candidate_;
   std::optional<Fluid> lab_fluid_;
   ScaleVariables base_;
   bool alpha_free_ = false, n_free_ = false, lambda_free_ = false;
+  double gravity_alpha_exponent_ = 0.0, gravity_lambda_exponent_ = 1.0;
   std::vector<std::string> names_;
   std::vector<double> lo_, hi_, start_, bound_lo_, bound_hi_;
   double speed_limit_ = 0.0, sound_speed_ = 0.0;
+  std::vector<Term> terms_;
+  std::size_t known_[2] = {0, 0};
+  std::vector<double> residuals_[2];
+  std::vector<double> alpha_exponents_, lambda_exponents_, alpha_powers_, lambda_powers_;
+  std::vector<double> cached_x_;
+  bool cached_ = false;
 };
 
 // Solves the small symmetric system (J^T J + eps I) dx = -J^T r by Gaussian elimination.
@@ -228,7 +294,7 @@ struct HoldData {
 
 double hold_constraint(unsigned, const double* x, double*, void* data) {
   auto* d = static_cast<HoldData*>(data);
-  const std::vector<double> r = d->problem->residuals(x, 1);
+  const std::vector<double>& r = d->problem->residuals(x, 1);
   return d->sign * (r[d->index] - d->target) - kHoldTolerance;
 }
 
@@ -280,10 +346,29 @@ std::string run(nlopt::opt& opt, std::vector<double>& x) {
 // the quasi-static limit there is no feasible closed form: ISRES (a global evolutionary method
 // with inequality constraints; seeded, so runs are reproducible) looks for the feasible optimum
 // first and COBYLA polishes it.
-std::vector<double> optimise(Problem& p, const MatchOptions& o, OptimizerSummary& summary) {
-  std::vector<double> x = closed_form_start(p);
-  summary.start = "closed-form least-squares optimum of the scale conditions, clipped to the bounds";
+// Stage 1 (gravity and the elastic constant) does not involve the lab fluid: the fluid searches of
+// one candidate share it. The same deterministic runs, so the same point, messages and count.
+struct StageOne {
+  bool done = false;
+  std::vector<double> x;
+  std::string start, termination;
   std::vector<std::string> algorithms;
+  int evaluations = 0;
+};
+
+std::vector<double> optimise(Problem& p, const MatchOptions& o, OptimizerSummary& summary, StageOne& one) {
+  std::vector<double> x;
+  std::vector<std::string> algorithms;
+  if (one.done) {
+    x = one.x;
+    summary.start = one.start;
+    summary.termination = one.termination;
+    algorithms = one.algorithms;
+    p.evaluations += one.evaluations;
+  } else {
+  const int evaluations_before = p.evaluations;
+  x = closed_form_start(p);
+  summary.start = "closed-form least-squares optimum of the scale conditions, clipped to the bounds";
   if (p.has_speed_limit() && p.speed_limit_violation(x.data()) > 0.0) {
     nlopt::srand(20010701);
     nlopt::opt global = make_optimizer(nlopt::GN_ISRES, p, o.max_evaluations);
@@ -304,6 +389,8 @@ std::vector<double> optimise(Problem& p, const MatchOptions& o, OptimizerSummary
     local.set_initial_step(step);
     summary.termination = run(local, x);
     algorithms.push_back("LN_COBYLA");
+  }
+  one = {true, x, summary.start, summary.termination, algorithms, p.evaluations - evaluations_before};
   }
   // Stage 2 only when there are stage-2 conditions the candidate knows.
   const std::vector<double> held = p.residuals(x.data(), 1);
@@ -537,13 +624,14 @@ double unknown_cost(const UnknownSpread& s, double required) {
   return offset * offset + s.log_sd * s.log_sd;
 }
 
-CandidateMatch match_one_fluid(const Scene& scene, const SceneMaterial& candidate, const ScaleChoice& choice,
-                               const MatchOptions& o, CollisionEvaluator& evaluator, UnknownCosts& costs,
-                               const std::optional<Fluid>& lab_fluid) {
+CandidateMatch match_one_fluid(const Scene& scene, const std::vector<Condition>& conditions,
+                               const SceneMaterial& candidate, const ScaleChoice& choice,
+                               const MatchOptions& o, UnknownCosts& costs,
+                               const std::optional<Fluid>& lab_fluid, StageOne& stage_one) {
   CandidateMatch m;
   m.material = candidate;
   m.category = candidate.category;
-  Problem p(scene, candidate, choice, o, lab_fluid);
+  Problem p(scene, conditions, candidate, choice, o, lab_fluid);
   m.optimizer.variables = p.names();
   std::vector<double> x;
   if (p.dimension() == 0) {
@@ -551,7 +639,7 @@ CandidateMatch match_one_fluid(const Scene& scene, const SceneMaterial& candidat
     m.optimizer.start = "the scene's scale variables";
     m.optimizer.termination = "not run";
   } else {
-    x = optimise(p, o, m.optimizer);
+    x = optimise(p, o, m.optimizer, stage_one);
   }
   m.optimizer.evaluations = p.evaluations;
   m.scale = p.at(x.data());
@@ -574,9 +662,14 @@ CandidateMatch match_one_fluid(const Scene& scene, const SceneMaterial& candidat
   }
   if (m.known_objective < kObjectiveNoise) m.known_objective = 0.0;
   m.objective = m.known_objective + m.assumed_cost;
-  m.restitution = compare_restitution(scene, candidate, m.scale, m.mismatches, o, evaluator, m.warnings);
+  // The restitution comparison does not enter the ranking: add_restitution, once ranked.
   check_plausibility(scene, m);
   return m;
+}
+
+// The restitution comparison of a matched candidate (its warnings after the optimiser's).
+void add_restitution(const Scene& scene, CandidateMatch& m, const MatchOptions& o, CollisionEvaluator& evaluator) {
+  m.restitution = compare_restitution(scene, m.material, m.scale, m.mismatches, o, evaluator, m.warnings);
 }
 
 // What makes a candidate implausible whatever its objective (docs/ranking.md): lab collisions past
@@ -615,31 +708,47 @@ void check_plausibility(const Scene& scene, CandidateMatch& m) {
   }
 }
 
+// The sum of the squared known log-ratios of `conditions` (at any scale choice) for a candidate
+// and lab fluid at v, in condition order: what summing over the mismatches at v gives, bit for
+// bit (the same arithmetic as similarity_conditions and mismatch in similarity.cpp).
+double known_objective(const std::vector<Condition>& conditions, const SceneMaterial& candidate,
+                       const std::optional<Fluid>& lab_fluid, const ScaleVariables& v) {
+  double s = 0.0;
+  for (const Condition& c : conditions) {
+    const bool environment = c.subject == "environment";
+    const std::optional<double> value =
+        environment ? std::optional<double>(v.centrifuge_factor * c.original_value) : property_value(c.property, candidate, lab_fluid);
+    if (!value) continue;
+    const double required = c.original_value * (std::pow(v.alpha, c.alpha_exponent) * std::pow(v.time_factor, c.lambda_exponent));
+    const double r = std::log(*value / required);
+    s += r * r;
+  }
+  return s;
+}
+
 bool has_fluid_effect(const Scene& scene) { return scene.has(Effect::stokes_drag) || scene.has(Effect::buoyancy); }
 
 // With a fluid effect and lab fluids to choose from, the fluid is a search variable too: the
 // candidate is matched with each fluid that has the properties the effects need, and the best
 // (smallest objective; the first of equal ones) is kept.
 CandidateMatch match_one(const Scene& scene, const SceneMaterial& candidate, const ScaleChoice& choice,
-                         const MatchOptions& o, CollisionEvaluator& evaluator, UnknownCosts& costs) {
+                         const MatchOptions& o, UnknownCosts& costs) {
+  // The conditions' structure and original values are the same at every scale choice.
+  const std::vector<Condition> conditions = similarity_conditions(scene, choice.values);
+  StageOne stage_one;
   if (!has_fluid_effect(scene) || o.lab_fluids.empty()) {
-    return match_one_fluid(scene, candidate, choice, o, evaluator, costs, scene.fluid);
+    return match_one_fluid(scene, conditions, candidate, choice, o, costs, scene.fluid, stage_one);
   }
   // Screening: every viable fluid's known objective at the scale variables optimised with the
   // scene's own fluid (cheap: no optimisation, no collision), then the full search with the
   // kFluidShortlist best of them (docs/ranking.md).
   constexpr std::size_t kFluidShortlist = 3;
-  const CandidateMatch base = match_one_fluid(scene, candidate, choice, o, evaluator, costs, scene.fluid);
+  const CandidateMatch base = match_one_fluid(scene, conditions, candidate, choice, o, costs, scene.fluid, stage_one);
   std::vector<std::pair<double, const FluidRecord*>> screened;
   for (const FluidRecord& f : o.lab_fluids) {
     if (scene.has(Effect::stokes_drag) && !f.dynamic_viscosity_pa_s) continue;
     if (scene.has(Effect::buoyancy) && !f.density_kg_m3) continue;
-    const Problem p(scene, candidate, choice, o, Fluid{f.dynamic_viscosity_pa_s, f.density_kg_m3});
-    double objective = 0.0;
-    for (const ConditionMismatch& m : p.mismatches(base.scale)) {
-      if (m.log_ratio) objective += *m.log_ratio * *m.log_ratio;
-    }
-    screened.emplace_back(objective, &f);
+    screened.emplace_back(known_objective(conditions, candidate, Fluid{f.dynamic_viscosity_pa_s, f.density_kg_m3}, base.scale), &f);
   }
   if (screened.empty()) return base;
   std::stable_sort(screened.begin(), screened.end(),
@@ -647,14 +756,31 @@ CandidateMatch match_one(const Scene& scene, const SceneMaterial& candidate, con
   std::optional<CandidateMatch> best;
   for (std::size_t i = 0; i < screened.size() && i < kFluidShortlist; ++i) {
     const FluidRecord& f = *screened[i].second;
-    CandidateMatch m = match_one_fluid(scene, candidate, choice, o, evaluator, costs,
-                                       Fluid{f.dynamic_viscosity_pa_s, f.density_kg_m3});
+    CandidateMatch m = match_one_fluid(scene, conditions, candidate, choice, o, costs,
+                                       Fluid{f.dynamic_viscosity_pa_s, f.density_kg_m3}, stage_one);
     if (!best || m.objective < best->objective) {
       m.lab_fluid = f;
       best = std::move(m);
     }
   }
-  return *best;
+  return std::move(*best);
+}
+
+// What rank_candidates and mark_near_ties read (and the material, to match the candidate again).
+CandidateMatch ranking_part(CandidateMatch&& m) {
+  CandidateMatch r;
+  r.material = std::move(m.material);
+  r.category = std::move(m.category);
+  r.is_original = m.is_original;
+  r.scale = m.scale;
+  r.objective = m.objective;
+  r.known_objective = m.known_objective;
+  r.assumed_cost = m.assumed_cost;
+  r.known_conditions = m.known_conditions;
+  r.unknown_conditions = std::move(m.unknown_conditions);
+  r.demotion_reasons = std::move(m.demotion_reasons);
+  r.damping_checked = m.damping_checked;
+  return r;
 }
 
 // The practical order of tied candidates (docs/ranking.md): the original material first (no
@@ -675,19 +801,41 @@ bool ties(double a, double b) { return std::abs(a - b) <= std::max(kObjectiveNoi
 }  // namespace
 
 // Plausible candidates first; within each part by objective, ties in the practical order.
+// Sorted through an index (the same stable order), then each candidate moved once: a large
+// database's candidates are not moved O(N log N) times.
 void rank_candidates(std::vector<CandidateMatch>& c) {
-  std::stable_sort(c.begin(), c.end(), [](const CandidateMatch& a, const CandidateMatch& b) {
+  std::vector<std::size_t> order(c.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t ia, std::size_t ib) {
+    const CandidateMatch& a = c[ia];
+    const CandidateMatch& b = c[ib];
     if (a.demotion_reasons.empty() != b.demotion_reasons.empty()) return a.demotion_reasons.empty();
     return a.objective < b.objective;
   });
-  for (std::size_t i = 0; i < c.size();) {
+  for (std::size_t i = 0; i < order.size();) {
+    const CandidateMatch& first = c[order[i]];
     std::size_t j = i + 1;
-    while (j < c.size() && c[j].demotion_reasons.empty() == c[i].demotion_reasons.empty() &&
-           ties(c[j].objective, c[i].objective)) {
+    while (j < order.size() && c[order[j]].demotion_reasons.empty() == first.demotion_reasons.empty() &&
+           ties(c[order[j]].objective, first.objective)) {
       ++j;
     }
-    std::stable_sort(c.begin() + static_cast<long>(i), c.begin() + static_cast<long>(j), practical_order);
+    std::stable_sort(order.begin() + static_cast<long>(i), order.begin() + static_cast<long>(j),
+                     [&](std::size_t a, std::size_t b) { return practical_order(c[a], c[b]); });
     i = j;
+  }
+  // Position k receives candidate order[k]: follow each cycle of the permutation.
+  std::vector<bool> placed(c.size(), false);
+  for (std::size_t start = 0; start < c.size(); ++start) {
+    if (placed[start]) continue;
+    CandidateMatch held = std::move(c[start]);
+    std::size_t k = start;
+    while (order[k] != start) {
+      c[k] = std::move(c[order[k]]);
+      placed[k] = true;
+      k = order[k];
+    }
+    c[k] = std::move(held);
+    placed[k] = true;
   }
   for (std::size_t i = 0; i < c.size(); ++i) c[i].rank = static_cast<int>(i + 1);
 }
@@ -716,6 +864,7 @@ void mark_near_ties(std::vector<CandidateMatch>& c, double relative) {
     while (hi + 1 < order.size() && near(value(order[hi + 1]), o)) ++hi;
     CandidateMatch& m = c[order[k]];
     m.near_tie_count = hi - lo;
+    if (order[k] >= kDetailedCandidates && !m.is_original) continue;
     std::vector<std::size_t> window;
     for (std::size_t w = lo; w <= hi; ++w) {
       if (w != k) window.push_back(order[w]);
@@ -820,7 +969,13 @@ namespace {
 void propagate_uncertainty(const Scene& scene, std::vector<CandidateMatch>& c, const MatchOptions& o,
                            UnknownCosts& costs) {
   if (o.uncertainty_samples == 0 || c.empty()) return;
-  const std::size_t n = c.size(), k = c.front().mismatches.size();
+  // The kDetailedCandidates best (and the original material wherever it is ranked): in order.
+  std::vector<CandidateMatch*> sampled;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (i < kDetailedCandidates || c[i].is_original) sampled.push_back(&c[i]);
+  }
+  auto cs = [&](std::size_t i) -> CandidateMatch& { return *sampled[i]; };
+  const std::size_t n = sampled.size(), k = c.front().mismatches.size();
   const double met = std::log1p(o.tolerance);
   // Per candidate and condition: the log-ratio, its own sigma, the original's sigma; unknown: sd.
   struct Term {
@@ -829,8 +984,8 @@ void propagate_uncertainty(const Scene& scene, std::vector<CandidateMatch>& c, c
   };
   std::vector<Term> terms(n * k);
   for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t j = 0; j < k && j < c[i].mismatches.size(); ++j) {
-      const ConditionMismatch& cm = c[i].mismatches[j];
+    for (std::size_t j = 0; j < k && j < cs(i).mismatches.size(); ++j) {
+      const ConditionMismatch& cm = cs(i).mismatches[j];
       Term& t = terms[i * k + j];
       t.environment = cm.condition.subject == "environment";
       if (t.environment) {
@@ -841,11 +996,11 @@ void propagate_uncertainty(const Scene& scene, std::vector<CandidateMatch>& c, c
       t.original = relative_uncertainty(cm.condition.property, original);
       if (cm.log_ratio) {
         t.m = *cm.log_ratio;
-        t.own = c[i].is_original ? 0.0 : relative_uncertainty(cm.condition.property, c[i].material, c[i].lab_fluid);
-        if (c[i].is_original) t.original = 0.0;  // the same material: its draw cancels
+        t.own = cs(i).is_original ? 0.0 : relative_uncertainty(cm.condition.property, cs(i).material, cs(i).lab_fluid);
+        if (cs(i).is_original) t.original = 0.0;  // the same material: its draw cancels
       } else {
         t.known = false;
-        t.m = unknown_cost(costs.spread(cm.condition.property, c[i].category), cm.condition.required_value);
+        t.m = unknown_cost(costs.spread(cm.condition.property, cs(i).category), cm.condition.required_value);
       }
     }
   }
@@ -887,15 +1042,15 @@ void propagate_uncertainty(const Scene& scene, std::vector<CandidateMatch>& c, c
     u.probability_best = best_count[i] / samples;
     u.probability_beats_recommended = i == 0 ? 0.0 : beats_first[i] / samples;
     u.indistinguishable_from_best = i == 0 || u.probability_beats_recommended >= kIndistinguishableProbability;
-    for (std::size_t j = 0; j < k && j < c[i].mismatches.size(); ++j) {
-      const ConditionMismatch& cm = c[i].mismatches[j];
+    for (std::size_t j = 0; j < k && j < cs(i).mismatches.size(); ++j) {
+      const ConditionMismatch& cm = cs(i).mismatches[j];
       if (cm.condition.subject == "environment") continue;
       ConditionProbability p;
       p.condition = cm.condition.subject + " " + to_string(cm.condition.property);
       if (terms[i * k + j].known) p.probability = met_count[i * k + j] / samples;
       u.conditions.push_back(p);
     }
-    c[i].uncertainty = u;
+    cs(i).uncertainty = u;
   }
 }
 
@@ -939,10 +1094,19 @@ CandidateMatch match_candidate(const Scene& scene, const SceneMaterial& candidat
   scene.validate();
   CollisionEvaluator evaluator(options.restitution);
   UnknownCosts costs;
-  return match_one(scene, candidate, choose_scale_variables(scene), options, evaluator, costs);
+  CandidateMatch m = match_one(scene, candidate, choose_scale_variables(scene), options, costs);
+  add_restitution(scene, m, options, evaluator);
+  return m;
 }
 
 MatchResult match_materials(const Scene& scene, const MaterialDatabase& db, const MatchOptions& options) {
+  options.validate();
+  scene.validate();
+  return detail::match_materials_in(scene, db.all(), db, options);
+}
+
+MatchResult detail::match_materials_in(const Scene& scene, std::vector<Material> rows, const MaterialDatabase& db,
+                                       const MatchOptions& options) {
   options.validate();
   scene.validate();
   MatchResult r;
@@ -983,39 +1147,64 @@ MatchResult match_materials(const Scene& scene, const MaterialDatabase& db, cons
   const std::string original_name = lower(scene.particles.name);
   std::vector<std::pair<SceneMaterial, std::string>> pool;
   std::optional<std::string> original_category;
-  const std::vector<Material> rows = db.all();
-  for (const Material& row : rows) {
+  UnknownCosts costs(rows);
+  pool.reserve(rows.size());
+  for (Material& row : rows) {
     if (lower(row.name) == original_name) original_category = row.category;
     if (!row.poisson_ratio) {
       ++r.skipped_without_poisson_ratio;
-      continue;
+    } else if (lower(row.name) != original_name && passes(row.name, row.category)) {
+      // (the scene's own version of the original, with its inline values, is added below)
+      pool.emplace_back(scene_material_from(row), row.category);
     }
-    if (lower(row.name) == original_name) continue;  // the scene's version (with its inline values) is added below
-    if (passes(row.name, row.category)) pool.emplace_back(scene_material_from(row), row.category);
+    // A large user database: each row released once it is a candidate (moved out and destroyed;
+    // assigning an empty row would keep the strings' capacity).
+    { const Material released = std::move(row); }
   }
+  std::vector<Material>().swap(rows);
   const bool original_passes = passes(scene.particles.name, original_category.value_or(""));
   if (pool.empty() && !original_passes) {
     throw InputError(std::string(options.category ? "--category" : "/candidates") +
                      ": the filter leaves no database material with a Poisson ratio");
   }
 
-  UnknownCosts costs(rows);
   MatchOptions o = options;
   if (o.lab_fluids.empty() && has_fluid_effect(scene)) o.lab_fluids = db.fluids();
   CollisionEvaluator evaluator(o.restitution);
   {
     SceneMaterial original = scene.particles;
     if (original.category.empty()) original.category = original_category.value_or("");
-    CandidateMatch m = match_one(scene, original, r.scale, o, evaluator, costs);
+    CandidateMatch m = match_one(scene, original, r.scale, o, costs);
     m.is_original = true;
     if (original_passes) r.candidates.push_back(m);
     r.original = std::move(m);
   }
+  // A database with more candidates than kDetailedCandidates (a large user database): each
+  // candidate is kept with what the ranking needs only, and the kDetailedCandidates best are
+  // matched again in full once ranked (the match is deterministic: the same result), so memory
+  // does not grow with the per-condition detail of every row.
+  const bool compact = r.candidates.size() + pool.size() > kDetailedCandidates;
+  r.candidates.reserve(r.candidates.size() + pool.size());
   for (auto& [material, category] : pool) {
     material.category = category;
-    r.candidates.push_back(match_one(scene, material, r.scale, o, evaluator, costs));
+    CandidateMatch m = match_one(scene, material, r.scale, o, costs);
+    { const SceneMaterial released = std::move(material); }  // copied into the candidate
+    r.candidates.push_back(compact ? ranking_part(std::move(m)) : std::move(m));
   }
   rank_candidates(r.candidates);
+  if (compact) {
+    for (std::size_t i = 0; i < r.candidates.size() && i < kDetailedCandidates; ++i) {
+      CandidateMatch& c = r.candidates[i];
+      if (c.is_original) continue;  // kept in full
+      const int rank = c.rank;
+      c = match_one(scene, c.material, r.scale, o, costs);
+      c.rank = rank;
+    }
+  }
+  for (std::size_t i = 0; i < r.candidates.size(); ++i) {
+    if (i < kDetailedCandidates || r.candidates[i].is_original) add_restitution(scene, r.candidates[i], o, evaluator);
+  }
+  if (!original_passes) add_restitution(scene, *r.original, o, evaluator);
   mark_near_ties(r.candidates, o.near_tie_relative);
   propagate_uncertainty(scene, r.candidates, o, costs);
   for (const CandidateMatch& c : r.candidates) {
