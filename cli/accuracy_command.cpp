@@ -147,8 +147,9 @@ struct Series {
 // Drawn in this order: the automatic choice first, wide and pale, because it coincides with
 // ERK, Adams or BDF where it picks them.
 constexpr Series kSeries[] = {
-    {"cvode_automatic", "automatic choice (pale band: ERK, Adams or BDF, as it picks)", "#2ca02c"},
+    {"cvode_automatic", "automatic choice (pale band: rk_table, Adams or BDF, as it picks)", "#2ca02c"},
     {"arkode_erk", "ARKODE ERK, Fehlberg 13(7)8, rel_tol 1e-3 .. 1e-12", "#9467bd"},
+    {"rk_table", "rk_table: Fehlberg 13(7)8 from SUNDIALS in plain C++, rel_tol 1e-3 .. 1e-12", "#8c564b"},
     {"cvode_adams", "CVODE Adams, rel_tol 1e-3 .. 1e-12", "#1f77b4"},
     {"cvode_bdf", "CVODE BDF, rel_tol 1e-3 .. 1e-12", "#d62728"},
     {"verlet", "velocity Verlet, N = 10 .. 1e4 steps per collision", "#ff7f0e"},
@@ -300,7 +301,8 @@ void add_accuracy_command(CLI::App& app) {
   auto args = std::make_shared<AccuracyArgs>();
   CLI::App* cmd = app.add_subcommand(
       "accuracy",
-      "Work-precision study: for CVODE (Adams, BDF, automatic) at each rel_tol, the master curve,\n"
+      "Work-precision study: for CVODE (Adams, BDF, automatic), ARKODE ERK and rk_table at each\n"
+      "rel_tol, the master curve,\n"
       "and DEM-style velocity Verlet at N steps per collision, the relative error in restitution and\n"
       "duration against an independent reference, and the time per evaluation. Progress on stderr.\n"
       "Example: grainscale accuracy --beta 0.01,1 --svg work_precision.svg");

@@ -83,6 +83,7 @@ IntegrationMethod method_of(const std::string& name) {
   if (name == "adams-bdf") return IntegrationMethod::adams_then_bdf;
   if (name == "erk") return IntegrationMethod::erk;
   if (name == "erk-bdf") return IntegrationMethod::erk_then_bdf;
+  if (name == "rk-table") return IntegrationMethod::rk_table;
   return IntegrationMethod::automatic;
 }
 
@@ -294,8 +295,9 @@ void add_collide_command(CLI::App& app) {
       ->check(CLI::IsMember({"overlap", "force", "both"}));
   cmd->add_option("--method", args->method,
                   "integrator: adams, bdf, adams-bdf (Adams to the creeping phase, then BDF), erk (ARKODE\n"
-                  "explicit Runge-Kutta 8(7)), erk-bdf (ERK to the creeping phase, then BDF) or auto (by beta)")
-      ->check(CLI::IsMember({"adams", "bdf", "adams-bdf", "erk", "erk-bdf", "auto"}))
+                  "explicit Runge-Kutta 8(7)), erk-bdf (ERK to the creeping phase, then BDF), rk-table (the\n"
+                  "same Fehlberg 13(7)8 table from SUNDIALS, stepped in plain C++) or auto (by beta)")
+      ->check(CLI::IsMember({"adams", "bdf", "adams-bdf", "erk", "erk-bdf", "rk-table", "auto"}))
       ->capture_default_str();
   cmd->add_option("--rel-tol", args->rel_tol, "relative tolerance of the integrator, in (1e-14, 1e-2]")
       ->capture_default_str();

@@ -67,6 +67,7 @@ add_library(grainscale
   limits.cpp
   collision.cpp
   creep_manifold.cpp
+  rk_table.cpp
   collision_report.cpp
   collision_reference.cpp
   master_curve.cpp

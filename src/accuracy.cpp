@@ -224,7 +224,8 @@ WorkPrecisionStudy run_work_precision(const WorkPrecisionOptions& options,
       {"cvode_adams", IntegrationMethod::adams},
       {"cvode_bdf", IntegrationMethod::bdf},
       {"cvode_automatic", IntegrationMethod::automatic},
-      {"arkode_erk", IntegrationMethod::erk}};
+      {"arkode_erk", IntegrationMethod::erk},
+      {"rk_table", IntegrationMethod::rk_table}};
   for (const auto& [name, method] : cvode_methods) {
     for (double rel_tol : options.rel_tols) {
       WorkPrecisionPoint p = make_point(name, "rel_tol", rel_tol);

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "creep_manifold.hpp"
+#include "rk_table.hpp"
 #include "grainscale/error.hpp"
 #include "grainscale/numeric_format.hpp"
 #include "small_vector_ops.hpp"
@@ -71,17 +72,18 @@ double dimensionless_force(double u, double v, double beta) {
   return u * (1.25 * u * u + beta * v);
 }
 
+void rhs_values(const Problem& p, const double* Y, double* D) {
+  const double u = Y[U], v = Y[V], u2 = u * u;
+  D[U] = 0.5 * v;
+  D[V] = -1.25 * u2 * u2 - p.beta * u2 * v;
+  D[S] = u;
+  D[W] = p.beta * u2 * v * v;
+}
+
 // The right-hand side and root functions read the serial vectors' data directly (NV_DATA_S):
 // the call through N_VGetArrayPointer was 5% of an ERK solve.
 int rhs(sunrealtype, N_Vector y, N_Vector ydot, void* data) {
-  const auto* p = static_cast<const Problem*>(data);
-  const double* Y = NV_DATA_S(y);
-  double* D = NV_DATA_S(ydot);
-  const double u = Y[U], v = Y[V], u2 = u * u;
-  D[U] = 0.5 * v;
-  D[V] = -1.25 * u2 * u2 - p->beta * u2 * v;
-  D[S] = u;
-  D[W] = p->beta * u2 * v * v;
+  rhs_values(*static_cast<const Problem*>(data), NV_DATA_S(y), NV_DATA_S(ydot));
   return 0;
 }
 
@@ -111,27 +113,29 @@ double end_function_rate(const double* Y, const Problem& p) {
   return 1.25 * std::fabs(u) * v + p.beta * (-1.25 * u2 * u2 - p.beta * u2 * v);
 }
 
-int roots(sunrealtype, N_Vector y, sunrealtype* g, void* data) {
-  const auto* p = static_cast<const Problem*>(data);
-  const double* Y = NV_DATA_S(y);
-  if (p->polishing) {
+void root_values(const Problem& p, const double* Y, double* g) {
+  if (p.polishing) {
     for (int i = 0; i < kRoots; ++i) g[i] = 1.0;
-    return 0;
+    return;
   }
-  const double u = Y[U], v = Y[V], b = p->beta;
+  const double u = Y[U], v = Y[V], b = p.beta;
   // Force end: (5/4) u|u| + beta v equals the force bracket for u >= 0 and, unlike u^2, keeps
   // falling through u = 0, so a step that jumps over the root and the closing overlap at once
   // still shows a sign change.
-  g[0] = end_function(Y, *p);
-  g[1] = p->turned ? -1.0 : v;
-  g[3] = (p->force_end || p->creeping) ? -1.0 : 1.25 * u * std::fabs(u) + b * v;
-  g[4] = p->watch_manifold && manifold_y(u, b) >= detail::kManifoldMinY
-             ? std::fabs(manifold_distance(u, v, b)) - p->manifold_tol
+  g[0] = end_function(Y, p);
+  g[1] = p.turned ? -1.0 : v;
+  g[3] = (p.force_end || p.creeping) ? -1.0 : 1.25 * u * std::fabs(u) + b * v;
+  g[4] = p.watch_manifold && manifold_y(u, b) >= detail::kManifoldMinY
+             ? std::fabs(manifold_distance(u, v, b)) - p.manifold_tol
              : 1.0;
   // d/dsigma of the force f = (5/4) u^3 + beta u v.
-  g[2] = p->peaked ? -1.0
-                   : 1.875 * u * u * v + 0.5 * b * v * v - 1.25 * b * u * u * u * u * u -
-                         b * b * u * u * u * v;
+  g[2] = p.peaked ? -1.0
+                  : 1.875 * u * u * v + 0.5 * b * v * v - 1.25 * b * u * u * u * u * u -
+                        b * b * u * u * u * v;
+}
+
+int roots(sunrealtype, N_Vector y, sunrealtype* g, void* data) {
+  root_values(*static_cast<const Problem*>(data), NV_DATA_S(y), g);
   return 0;
 }
 
@@ -146,6 +150,13 @@ void capture_error(int code, const char* module, const char* function, char* msg
 double sigma_horizon(double beta) { return 100.0 * std::pow(1.0 + beta, 4.0) + 1000.0; }
 
 constexpr double kBdfTighterBy = 0.1;
+// rk_table holds its local error estimate to a tenth of the tolerances. Measured against the
+// 30-digit table at rel-tol 1e-8 (beta 0.01 .. 10, both ends; bench/bench_collision): with the
+// tolerances as given, 27 steps per solve and a duration error up to 5.5e-9 (beta = 10, force
+// end); with a tenth, 32 steps and at most 6.3e-10 in duration, 1.3e-10 in restitution, so that
+// a rel-tol keeps about the accuracy it gives CVODE and ERKStep (a third: 1.8e-9; a hundredth
+// with Verner 8(5)6 instead: 92 steps, 9.4 us against 5.7 us).
+constexpr double kRkTableTighterBy = 0.1;
 // From this y = beta^2 u at the creep start on, the overlap end continues on the slow manifold
 // at once (the distance from it, 5/(4y), enters only through its corrected first order).
 constexpr double kSettledY = 1e4;
@@ -205,6 +216,7 @@ const char* to_string(IntegrationMethod m) {
     case IntegrationMethod::adams_then_bdf: return "adams_then_bdf";
     case IntegrationMethod::erk: return "erk";
     case IntegrationMethod::erk_then_bdf: return "erk_then_bdf";
+    case IntegrationMethod::rk_table: return "rk_table";
     case IntegrationMethod::automatic: return "automatic";
   }
   return "automatic";
@@ -343,6 +355,126 @@ void add_stats(Integrator& in, bool bdf, SolverStats& st) {
 
 }  // namespace
 
+namespace {
+
+// The tolerances of the current phase: writes the absolute tolerance of each state to A and
+// returns the relative one.
+double phase_tolerances(double* A, double beta, EndCriterion criterion, const Problem& problem,
+                        bool creep_tightening, double rtol, double atol, bool bdf) {
+  // BDF (order <= 5) over the long creeping phase accumulates global error of 15-50 times its
+  // local tolerance (measured against the reference table); a tenfold tighter local tolerance
+  // brings the restitution error back to the requested size.
+  const double tighter = bdf && creep_tightening ? kBdfTighterBy : 1.0;
+  const double phase_rtol = rtol * tighter;
+  const double phase_atol = atol * tighter;
+  // u and v end far below 1 at large beta (overlap end: eps = 10.07 beta^-5, u ~ beta^-2 in
+  // the last, inertial stage; force end: eps ~ beta^-1.7): absolute tolerances scaled to those
+  // sizes keep the small final speed accurate in relative terms.
+  const SolutionScale scale =
+      problem.creeping && creep_tightening ? solution_scale(beta, criterion) : SolutionScale{};
+  const CompressionScale c = compression_scale(beta);
+  A[U] = phase_atol * std::min(scale.u, c.u);
+  // Not c.v: holding v to relative accuracy while it decays exponentially towards the
+  // turning point would cost thousands of steps, and the force end's restitution is taken
+  // from u (below), the overlap end's from the slow manifold.
+  A[V] = phase_atol * scale.v;
+  A[S] = phase_atol * c.s;
+  // W is of order beta for small beta: an absolute tolerance relative to that keeps
+  // 1 - eps^2 accurate in relative terms down to beta = 1e-12 and below.
+  A[W] = std::max(phase_atol * std::min(beta, 1.0), 1e-300);
+  return phase_rtol;
+}
+
+// The first step at impact: the integrators' own estimates see u = 0 and dv/dsigma = 0 there.
+// At large beta CVODE's takes a step as long as the whole compression; ERKStep's, at any beta,
+// is about 1e-22 (all but one derivative vanish at impact) and cost a dozen steps of growth. The
+// step set instead is a small part of the compression (`part`), and short enough for the first
+// error test: W ~ beta sigma^3 / 12 starts from 0 and is held to its absolute tolerance w_tol
+// (1e-30 under pure relative control).
+double first_step(double beta, double part, double w_tol) {
+  return std::min(part * compression_scale(beta).sigma, beta > 0.0 ? 0.5 * std::cbrt(w_tol / beta) : 1.0);
+}
+
+// What the roots found so far have established.
+struct Events {
+  double max_overlap = 0.0;
+  double peak_force = 0.0;
+  bool on_manifold = false;  ///< the end was taken from the slow manifold, at manifold_end_s
+  double manifold_end_s = 0.0;
+  bool ended = false;
+};
+
+// The roots `found` at the state Y (root functions in the header comment), shared by the
+// SUNDIALS integrators and rk_table.
+void take_roots(const int* found, const double* Y, Problem& problem, bool use_manifold, Events& ev) {
+  const double beta = problem.beta;
+  // Ends the collision from (u, v, s) near the slow manifold; p is the scaled speed to use.
+  auto finish_on_manifold = [&](double p) {
+    ev.manifold_end_s = Y[S] + beta * detail::time_to_exit_near_manifold(manifold_y(Y[U], beta), p);
+    ev.on_manifold = true;
+    ev.ended = true;
+  };
+  if (found[1]) {
+    ev.max_overlap = Y[U] * Y[U];
+    problem.turned = true;
+  }
+  if (found[2]) {
+    ev.peak_force = dimensionless_force(Y[U], Y[V], beta);
+    problem.peaked = true;
+  }
+  if (found[3]) {
+    problem.creeping = true;
+    const double y = manifold_y(Y[U], beta);
+    if (use_manifold && y >= kSettledY) {
+      // At the creep start the force bracket is zero, P = -(5/4) X exactly (v itself is
+      // below its absolute tolerance at very large beta); the distance 5/(4y) is first order.
+      finish_on_manifold(-1.25 * y * y);
+    } else if (use_manifold && y >= detail::kManifoldMinY) {
+      if (std::fabs(manifold_distance(Y[U], Y[V], beta)) <= problem.manifold_tol) {
+        finish_on_manifold(manifold_p(Y[V], beta));
+      } else {
+        problem.watch_manifold = true;
+      }
+    }
+  }
+  if (found[4] && !ev.on_manifold) finish_on_manifold(manifold_p(Y[V], beta));
+  if (found[0]) ev.ended = true;
+}
+
+// The result fields from the state at the end (or from the slow manifold).
+void assemble_result(CollisionResult& r, const double* Y, const Problem& problem, const Events& ev,
+                     std::vector<TrajectorySample>* traj) {
+  const double beta = problem.beta;
+  if (ev.on_manifold) {
+    // eps = V* beta^-5 (src/creep_manifold.hpp); 1 - eps^2 is then exact in double precision.
+    r.restitution = detail::manifold_exit_speed() / (beta * beta * beta * beta * beta);
+    r.dissipated_fraction = 1.0 - r.restitution * r.restitution;
+    r.duration = ev.manifold_end_s;
+    r.max_overlap = ev.max_overlap;
+    r.peak_force = ev.peak_force;
+    if (traj) traj->push_back({r.duration, 0.0, -r.restitution, 0.0});
+    r.solver.slow_manifold = true;
+  } else if (r.ended) {
+    const double u5 = Y[U] * Y[U] * Y[U] * Y[U] * Y[U];
+    r.dissipated_fraction = 2.0 * Y[W] + (problem.force_end ? u5 : 0.0);
+    // Two estimates of eps: the final speed -v, and the energy balance eps^2 = 1 - D
+    // (DESIGN.md §2). D is a quadrature of a positive integrand, accurate in relative terms, so
+    // sqrt(1 - D) is the sharper estimate while D is small (its error is D/(2 eps^2) times D's
+    // relative error; exact for beta = 0); when eps itself is small only -v can resolve it.
+    // Force end at large beta: -v is tiny (beta^-5/3) and only absolutely accurate; at the root
+    // the bracket is zero, -v = (5/4) u^2 / beta, where u is accurate in relative terms.
+    const double eps_from_speed =
+        problem.force_end && beta >= kForceEpsFromOverlapBeta ? 1.25 * Y[U] * Y[U] / beta : -Y[V];
+    r.restitution = r.dissipated_fraction < 0.5 ? std::sqrt(1.0 - r.dissipated_fraction)
+                                                : eps_from_speed;
+    r.duration = Y[S];
+    r.max_overlap = ev.max_overlap;
+    r.peak_force = ev.peak_force;
+  }
+}
+
+}  // namespace
+
 struct CollisionSolver::Impl {
   CollisionOptions options;
   detail::ContextHandle context;
@@ -444,15 +576,17 @@ struct CollisionSolver::Impl {
     // terms far larger than the error it must resolve) and fails with |h| = hmin (the
     // similarity engine solves at 5e-14): CVODE there.
     const bool explicit_ok = beta < options.erk_below_beta && options.rel_tol >= 1e-12;
+    // The explicit pair is rk_table: the same Fehlberg 13(7)8 table as ERKStep, without ARKODE's
+    // per-step vector machinery (docs/PERFORMANCE.md, "Side by side").
     if (criterion == EndCriterion::force) {
       if (beta >= options.bdf_from_beta_force) return IntegrationMethod::bdf;
-      return explicit_ok ? IntegrationMethod::erk : IntegrationMethod::adams;
+      return explicit_ok ? IntegrationMethod::rk_table : IntegrationMethod::adams;
     }
     // With the slow manifold the creep integrated is only the short relaxation onto it, where
     // ERK was measured faster than BDF (beta = 10, rel-tol 1e-8: 96 steps, 94 us against 189
-    // steps, 152 us); BDF is for the whole creep.
+    // steps, 152 us); BDF is for the whole creep, after ERKStep (rk_table has no hand-over to BDF).
     if (beta < options.bdf_from_beta || options.creep_on_slow_manifold) {
-      return explicit_ok ? IntegrationMethod::erk : IntegrationMethod::adams;
+      return explicit_ok ? IntegrationMethod::rk_table : IntegrationMethod::adams;
     }
     return explicit_ok ? IntegrationMethod::erk_then_bdf : IntegrationMethod::adams_then_bdf;
   }
@@ -461,6 +595,9 @@ struct CollisionSolver::Impl {
   // options.max_steps, for a retry).
   CollisionResult solve(double beta, EndCriterion criterion, std::vector<TrajectorySample>* traj,
                         long max_steps);
+  // The rk_table method, from the state solve() has set up in r and `problem`.
+  CollisionResult solve_rk_table(CollisionResult r, std::vector<TrajectorySample>* traj, long max_steps,
+                                 bool use_manifold);
 };
 
 CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion,
@@ -481,10 +618,10 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
   // acts damped by exp(-(8/5) (y - 2)) <= 3e-6 (src/creep_manifold.hpp).
   problem.manifold_tol = std::clamp(100.0 * options.rel_tol, 1e-10, 1e-4);
   const bool use_manifold = criterion == EndCriterion::overlap && options.creep_on_slow_manifold;
-  bool on_manifold = false;
-  double manifold_end_s = 0.0;
 
   const IntegrationMethod method = choose(beta, criterion);
+  if (method == IntegrationMethod::rk_table) return solve_rk_table(r, traj, max_steps, use_manifold);
+  Events ev;
   const bool switch_to_bdf =
       method == IntegrationMethod::adams_then_bdf || method == IntegrationMethod::erk_then_bdf;
   bool creep_started = false;
@@ -497,34 +634,13 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
 
   const double rtol = options.rel_tol;
   const double atol = options.abs_tol > 0.0 ? options.abs_tol : rtol * 1e-3;
-  auto phase_tolerances = [&](Integrator& in, bool bdf) {
-    // BDF (order <= 5) over the long creeping phase accumulates global error of 15-50 times its
-    // local tolerance (measured against the reference table); a tenfold tighter local tolerance
-    // brings the restitution error back to the requested size.
-    const double tighter = bdf && creep_tightening ? kBdfTighterBy : 1.0;
-    const double phase_rtol = rtol * tighter;
-    const double phase_atol = atol * tighter;
-    double* A = N_VGetArrayPointer(in.abstol.get());
-    // u and v end far below 1 at large beta (overlap end: eps = 10.07 beta^-5, u ~ beta^-2 in
-    // the last, inertial stage; force end: eps ~ beta^-1.7): absolute tolerances scaled to those
-    // sizes keep the small final speed accurate in relative terms.
-    const SolutionScale scale =
-        problem.creeping && creep_tightening ? solution_scale(beta, criterion) : SolutionScale{};
-    const CompressionScale c = compression_scale(beta);
-    A[U] = phase_atol * std::min(scale.u, c.u);
-    // Not c.v: holding v to relative accuracy while it decays exponentially towards the
-    // turning point would cost thousands of steps, and the force end's restitution is taken
-    // from u (below), the overlap end's from the slow manifold.
-    A[V] = phase_atol * scale.v;
-    A[S] = phase_atol * c.s;
-    // W is of order beta for small beta: an absolute tolerance relative to that keeps
-    // 1 - eps^2 accurate in relative terms down to beta = 1e-12 and below.
-    A[W] = std::max(phase_atol * std::min(beta, 1.0), 1e-300);
-    set_tolerances(in, phase_rtol);
+  auto phase_tolerances_of = [&](Integrator& in, bool bdf) {
+    set_tolerances(in, phase_tolerances(N_VGetArrayPointer(in.abstol.get()), beta, criterion, problem,
+                                        creep_tightening, rtol, atol, bdf));
   };
   auto start = [&](Integrator& in, double sigma0, bool bdf) {
     reinit(in, sigma0);
-    phase_tolerances(in, bdf);
+    phase_tolerances_of(in, bdf);
     set_max_steps(in, max_steps);
   };
   SolverStats& st = r.solver;
@@ -533,17 +649,8 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
   last_error.clear();
   bool on_bdf = method == IntegrationMethod::bdf;
   start(*it, 0.0, on_bdf);
-  // At large beta the estimate of the first step sees u = 0 and dv/dsigma = 0 at impact and
-  // takes a step as long as the whole compression. The step set instead is a small part of the
-  // compression, and short enough for the first error test: W ~ beta sigma^3 / 12 starts from 0
-  // and is held to its absolute tolerance (1e-30 under pure relative control).
-  // ERKStep's own estimate, at any beta, is about 1e-22 (all but one derivative vanish at
-  // impact) and cost a dozen steps of growth.
   if (beta >= kLargeBeta || it->erk) {
-    const double w_tol = N_VGetArrayPointer(it->abstol.get())[W];
-    const double part = it->erk ? 1e-2 : 1e-4;
-    set_initial_step(*it, std::min(part * compression_scale(beta).sigma,
-                                   beta > 0.0 ? 0.5 * std::cbrt(w_tol / beta) : 1.0));
+    set_initial_step(*it, first_step(beta, it->erk ? 1e-2 : 1e-4, N_VGetArrayPointer(it->abstol.get())[W]));
   } else {
     set_initial_step(*it, 0.0);
   }
@@ -559,18 +666,10 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
     traj->push_back({0.0, 0.0, 1.0, 0.0});
   }
   double sigma = 0.0;
-  double max_overlap = 0.0, peak_force = 0.0;
   r.termination = Termination::solver_failure;
   // max_steps bounds the whole collision: every CVode call (one per root, restart or trajectory
   // sample) may only take what is left of it.
   auto steps_taken = [&] { return st.steps + steps_of(*it); };
-  // Ends the collision from (u, v, s) near the slow manifold; p is the scaled speed to use.
-  auto finish_on_manifold = [&](double p) {
-    manifold_end_s = Y[S] + beta * detail::time_to_exit_near_manifold(manifold_y(Y[U], beta), p);
-    on_manifold = true;
-    r.ended = true;
-    r.termination = Termination::ended;
-  };
   // ERKStep's roots and the state there come from its dense output (cubic Hermite, below the
   // method's order 8: maximum overlap 5e-9 off at rel-tol 1e-11; degree 5 left the force end's
   // time 1.6e-9 off). At every root, integrate again from the last step's end to the root with
@@ -625,31 +724,8 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
           found[0] || found[1] || found[2] || found[4] ||
           (found[3] && (restarts || (use_manifold && manifold_y(Y[U], beta) >= detail::kManifoldMinY)));
       if (takes_values) land_exactly(found[0] != 0);
-      if (found[1]) {
-        max_overlap = Y[U] * Y[U];
-        problem.turned = true;
-      }
-      if (found[2]) {
-        peak_force = dimensionless_force(Y[U], Y[V], beta);
-        problem.peaked = true;
-      }
-      if (found[3]) {
-        problem.creeping = true;
-        const double y = manifold_y(Y[U], beta);
-        if (use_manifold && y >= kSettledY) {
-          // At the creep start the force bracket is zero, P = -(5/4) X exactly (v itself is
-          // below its absolute tolerance at very large beta); the distance 5/(4y) is first order.
-          finish_on_manifold(-1.25 * y * y);
-        } else if (use_manifold && y >= detail::kManifoldMinY) {
-          if (std::fabs(manifold_distance(Y[U], Y[V], beta)) <= problem.manifold_tol) {
-            finish_on_manifold(manifold_p(Y[V], beta));
-          } else {
-            problem.watch_manifold = true;
-          }
-        }
-      }
-      if (found[4] && !on_manifold) finish_on_manifold(manifold_p(Y[V], beta));
-      if (found[0]) {
+      take_roots(found, Y, problem, use_manifold, ev);
+      if (ev.ended) {
         r.ended = true;
         r.termination = Termination::ended;
       }
@@ -696,34 +772,203 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
     }
   }
 
-  if (on_manifold) {
-    // eps = V* beta^-5 (src/creep_manifold.hpp); 1 - eps^2 is then exact in double precision.
-    r.restitution = detail::manifold_exit_speed() / (beta * beta * beta * beta * beta);
-    r.dissipated_fraction = 1.0 - r.restitution * r.restitution;
-    r.duration = manifold_end_s;
-    r.max_overlap = max_overlap;
-    r.peak_force = peak_force;
-    if (traj) traj->push_back({r.duration, 0.0, -r.restitution, 0.0});
-    r.solver.slow_manifold = true;
-  } else if (r.ended) {
-    const double u5 = Y[U] * Y[U] * Y[U] * Y[U] * Y[U];
-    r.dissipated_fraction = 2.0 * Y[W] + (problem.force_end ? u5 : 0.0);
-    // Two estimates of eps: the final speed -v, and the energy balance eps^2 = 1 - D
-    // (DESIGN.md §2). D is a quadrature of a positive integrand, accurate in relative terms, so
-    // sqrt(1 - D) is the sharper estimate while D is small (its error is D/(2 eps^2) times D's
-    // relative error; exact for beta = 0); when eps itself is small only -v can resolve it.
-    // Force end at large beta: -v is tiny (beta^-5/3) and only absolutely accurate; at the root
-    // the bracket is zero, -v = (5/4) u^2 / beta, where u is accurate in relative terms.
-    const double eps_from_speed =
-        problem.force_end && beta >= kForceEpsFromOverlapBeta ? 1.25 * Y[U] * Y[U] / beta : -Y[V];
-    r.restitution = r.dissipated_fraction < 0.5 ? std::sqrt(1.0 - r.dissipated_fraction)
-                                                : eps_from_speed;
-    r.duration = Y[S];
-    r.max_overlap = max_overlap;
-    r.peak_force = peak_force;
-  }
+  assemble_result(r, Y, problem, ev, traj);
   collect(*it, on_bdf);
   st.method = method;
+  st.rel_tol = rtol;
+  st.abs_tol = atol;
+  return r;
+}
+
+// rk_table: the embedded pair of detail::fehlberg_13_7_8() stepped over plain arrays. The
+// roots are those of the SUNDIALS path (the same functions, directions and hand-overs, through
+// take_roots): a sign change over an accepted step is placed on the step's cubic Hermite
+// interpolant (Illinois), the step is then taken again with the full method to exactly that
+// length (an extremum's value, the maximum overlap or the peak force, is first-order insensitive
+// to the place), and at the end root Newton steps on the length of the re-taken step follow, each
+// a full-order step, as ERKStep's `land_exactly` does. The error test is ARKODE's (weighted RMS
+// norm of the embedded difference against rel_tol |y| + abs_tol at the step's start, accepted
+// at <= 1).
+CollisionResult CollisionSolver::Impl::solve_rk_table(CollisionResult r, std::vector<TrajectorySample>* traj,
+                                                      long max_steps, bool use_manifold) {
+  using detail::RkState;
+  const detail::RkTable& table = detail::fehlberg_13_7_8();
+  const double beta = problem.beta;
+  const EndCriterion criterion = r.criterion;
+  const auto f = [this](const double* y, double* d) { rhs_values(problem, y, d); };
+  const double rtol = options.rel_tol;
+  const double atol = options.abs_tol > 0.0 ? options.abs_tol : rtol * 1e-3;
+  double A[kStates];
+  double phase_rtol = phase_tolerances(A, beta, criterion, problem, creep_tightening, rtol * kRkTableTighterBy,
+                                       atol * kRkTableTighterBy, false);
+  SolverStats& st = r.solver;
+  // The step-size controller: h_new = h * 0.9 err^(-1/(p+1)) within [0.2, 10], p the embedding's
+  // order (Hairer, Norsett & Wanner, Solving ODEs I, II.4).
+  const double exponent = 1.0 / (table.embedding_order + 1);
+  const double horizon = sigma_horizon(beta);
+
+  RkState y{0.0, 1.0, 0.0, 0.0}, k0{}, y1{}, k1{}, err{};
+  f(y.data(), k0.data());
+  st.rhs_evals = 1;
+  double sigma = 0.0;
+  double h = first_step(beta, 1e-2, A[W]);
+  double g0[kRoots], g1[kRoots], gt[kRoots];
+  root_values(problem, y.data(), g0);
+  st.root_evals = 1;
+  Events ev;
+  bool rejected = false;
+  if (traj) {
+    traj->clear();
+    traj->push_back({0.0, 0.0, 1.0, 0.0});
+  }
+  r.termination = Termination::solver_failure;
+  auto take_step = [&](double length) {
+    detail::rk_table_step(table, f, y, k0, length, y1, err);
+    st.rhs_evals += table.stages - 1;
+  };
+  auto error_norm = [&] {
+    double sum = 0.0;
+    for (int n = 0; n < kStates; ++n) {
+      const double w = err[n] / (phase_rtol * std::fabs(y[n]) + A[n]);
+      sum += w * w;
+    }
+    return std::sqrt(sum / kStates);
+  };
+  // The first theta in (0, 1] past the sign change of root i on the Hermite interpolant.
+  auto place_root = [&](int i, double length) {
+    if (g1[i] == 0.0) return 1.0;
+    double a = 0.0, ga = g0[i], b = 1.0, gb = g1[i];
+    int side = 0;
+    for (int k = 0; k < 100 && b - a > 1e-15; ++k) {
+      double t = (a * gb - b * ga) / (gb - ga);
+      if (!(t > a && t < b)) t = 0.5 * (a + b);
+      const RkState yt = detail::hermite(y, k0, y1, k1, length, t);
+      root_values(problem, yt.data(), gt);
+      ++st.root_evals;
+      if (gt[i] <= 0.0) {
+        b = t;
+        gb = gt[i];
+        if (side == -1) ga *= 0.5;
+        side = -1;
+      } else {
+        a = t;
+        ga = gt[i];
+        if (side == 1) gb *= 0.5;
+        side = 1;
+      }
+    }
+    return b;
+  };
+  for (;;) {
+    if (st.steps >= max_steps) {
+      r.termination = Termination::step_limit;
+      r.message = "the collision did not end within max_steps = " + std::to_string(options.max_steps) +
+                  " integrator steps (at s = " + format_number(y[S]) + ", overlap " +
+                  format_number(y[U] * y[U]) + ")";
+      break;
+    }
+    if (sigma >= horizon) {
+      r.termination = Termination::horizon;
+      r.message = "the collision did not end within the time horizon (sigma = " + format_number(horizon) +
+                  ", s = " + format_number(y[S]) + ")";
+      break;
+    }
+    const double length = std::min(h, horizon - sigma);
+    take_step(length);
+    const double e = error_norm();
+    if (!(e <= 1.0)) {
+      ++st.error_test_failures;
+      rejected = true;
+      h = length * (std::isfinite(e) ? std::max(0.2, 0.9 * std::pow(e, -exponent)) : 0.25);
+      if (!(h > 1e-14 * sigma) || st.error_test_failures > max_steps) {
+        r.termination = Termination::solver_failure;
+        r.message = "the rk_table integrator (Fehlberg 13(7)8) could not meet its error test: step " +
+                    format_number(h) + " in sigma at s = " + format_number(y[S]) + ", overlap " +
+                    format_number(y[U] * y[U]);
+        break;
+      }
+      continue;
+    }
+    ++st.steps;
+    f(y1.data(), k1.data());
+    ++st.rhs_evals;
+    root_values(problem, y1.data(), g1);
+    ++st.root_evals;
+    // No growth right after a rejected step.
+    const double next_h =
+        length * std::clamp(0.9 * std::pow(std::max(e, 1e-30), -exponent), 0.2, rejected ? 1.0 : 10.0);
+    rejected = false;
+
+    bool crossed[kRoots] = {false, false, false, false, false};
+    int first = -1;
+    double theta = 1.0;
+    for (int i = 0; i < kRoots; ++i) {
+      if (!(g0[i] > 0.0 && g1[i] <= 0.0)) continue;
+      crossed[i] = true;
+      const double t = place_root(i, length);
+      if (first < 0 || t < theta) {
+        first = i;
+        theta = t;
+      }
+    }
+    int found[kRoots] = {0, 0, 0, 0, 0};
+    bool landed = true;
+    double advanced = length;
+    if (first >= 0) {
+      // Root 3 alone, the creep start, is only landed on where a value is taken or the
+      // tolerances change (as on the SUNDIALS path).
+      const RkState at_root = detail::hermite(y, k0, y1, k1, length, theta);
+      const SolutionScale cs = creep_tightening ? solution_scale(beta, criterion) : SolutionScale{};
+      const bool tolerances_change = cs.u != 1.0 || cs.v != 1.0;
+      const bool only_creep_start = first == 3 && !crossed[0] && !crossed[1] && !crossed[2] && !crossed[4];
+      if (only_creep_start && !tolerances_change &&
+          !(use_manifold && manifold_y(at_root[U], beta) >= detail::kManifoldMinY)) {
+        found[3] = 1;
+        take_roots(found, at_root.data(), problem, use_manifold, ev);
+        landed = false;
+      } else {
+        advanced = theta * length;
+        take_step(advanced);
+        ++st.steps;
+        root_values(problem, y1.data(), gt);
+        for (int i = 0; i < kRoots; ++i) found[i] = i == first || (crossed[i] && gt[i] <= 0.0);
+        if (found[0]) {
+          for (int k = 0; k < 4; ++k) {
+            const double dstep = -end_function(y1.data(), problem) / end_function_rate(y1.data(), problem);
+            if (!(std::fabs(dstep) > 1e-15 * (sigma + advanced))) break;
+            advanced = std::clamp(advanced + dstep, 0.0, length);
+            take_step(advanced);
+            ++st.steps;
+          }
+        }
+      }
+    } else {
+      landed = false;
+    }
+    sigma += advanced;
+    y = y1;
+    if (landed) {
+      f(y.data(), k0.data());
+      ++st.rhs_evals;
+      take_roots(found, y.data(), problem, use_manifold, ev);
+    } else {
+      k0 = k1;
+    }
+    if (traj) traj->push_back({y[S], y[U] * y[U], y[V], dimensionless_force(y[U], y[V], beta)});
+    if (ev.ended) {
+      r.ended = true;
+      r.termination = Termination::ended;
+      break;
+    }
+    if (found[3]) {
+      phase_rtol = phase_tolerances(A, beta, criterion, problem, creep_tightening, rtol * kRkTableTighterBy,
+                                    atol * kRkTableTighterBy, false);
+    }
+    root_values(problem, y.data(), g0);
+    h = next_h;
+  }
+  assemble_result(r, y.data(), problem, ev, traj);
+  st.method = IntegrationMethod::rk_table;
   st.rel_tol = rtol;
   st.abs_tol = atol;
   return r;

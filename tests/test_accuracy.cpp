@@ -49,9 +49,9 @@ TEST_CASE("grainscale accuracy --json: an honest small study") {
   // The reference agrees with its cross-checks far below every error under test.
   CHECK(doc["reference"]["cross_check_restitution_difference"].get<double>() < 1e-11);
   CHECK(doc["reference"]["cross_check_duration_difference"].get<double>() < 1e-11);
-  // 3 CVODE methods and ARKODE ERK x 2 tolerances + master curve + 2 Verlet.
-  CHECK(doc["points"].size() == 11);
-  for (const char* m : {"cvode_adams", "cvode_bdf", "cvode_automatic", "arkode_erk"}) {
+  // 3 CVODE methods, ARKODE ERK and rk_table x 2 tolerances + master curve + 2 Verlet.
+  CHECK(doc["points"].size() == 13);
+  for (const char* m : {"cvode_adams", "cvode_bdf", "cvode_automatic", "arkode_erk", "rk_table"}) {
     const auto* loose = point(doc, m, 1e-4);
     const auto* tight = point(doc, m, 1e-9);
     REQUIRE(loose);

@@ -397,8 +397,8 @@ TEST_CASE("slow manifold: the continuation agrees with integrating the creep (be
   }
 }
 
-TEST_CASE("every method ends the moderate cases and agrees with the table (erk, erk_then_bdf)") {
-  for (const IntegrationMethod m : {IntegrationMethod::erk, IntegrationMethod::erk_then_bdf}) {
+TEST_CASE("every method ends the moderate cases and agrees with the table (erk, erk_then_bdf, rk_table)") {
+  for (const IntegrationMethod m : {IntegrationMethod::erk, IntegrationMethod::erk_then_bdf, IntegrationMethod::rk_table}) {
     CollisionOptions o;
     o.method = m;
     CollisionSolver solver(o);
@@ -414,6 +414,29 @@ TEST_CASE("every method ends the moderate cases and agrees with the table (erk, 
         CHECK(std::fabs(r.max_overlap / ref.max_overlap - 1.0) <= 1e-9);
         CHECK(std::fabs(r.peak_force / ref.peak_force - 1.0) <= 1e-9);
       }
+    }
+  }
+}
+
+// Issue 13, acceptance 2: at rel-tol 1e-8 the automatic choice (rk_table there) keeps the accuracy
+// of the default-tolerance test above on the benchmark's rows (bench/bench_collision), against
+// the independent 30-digit table. With rk_table's error test at the requested tolerance instead
+// of a tenth of it, the beta = 10 force end's duration was 5.5e-9 off (docs/collision.md).
+TEST_CASE("rel-tol 1e-8: the automatic choice keeps the default-tolerance accuracy (beta 0.01 .. 10)") {
+  CollisionOptions o;
+  o.rel_tol = 1e-8;
+  CollisionSolver solver(o);
+  for (const double beta : {0.01, 0.1, 1.0, 10.0}) {
+    for (const EndCriterion c : kBoth) {
+      const RefRow& ref = reference().at({beta, to_string(c)});
+      const CollisionResult r = solver.solve(beta, c);
+      INFO("beta = " << beta << ", " << to_string(c) << ": " << r.message);
+      REQUIRE(r.ended);
+      CHECK(r.solver.method == IntegrationMethod::rk_table);
+      CHECK(std::fabs(r.restitution - ref.restitution) <= 1e-9);
+      CHECK(std::fabs(r.duration / ref.duration - 1.0) <= 1e-9);
+      CHECK(std::fabs(r.max_overlap / ref.max_overlap - 1.0) <= 1e-9);
+      CHECK(std::fabs(r.peak_force / ref.peak_force - 1.0) <= 1e-9);
     }
   }
 }

@@ -26,8 +26,11 @@ enum class IntegrationMethod {
   adams_then_bdf,  ///< Adams up to the overlap end's creeping phase, BDF in it
   erk,        ///< ARKODE ERKStep, Fehlberg 13(7)8 explicit Runge-Kutta: fastest while not stiff
   erk_then_bdf,  ///< ERKStep up to the overlap end's creeping phase, CVODE BDF in it
-  automatic,  ///< by regime (CollisionOptions): ERK below `erk_below_beta`, Adams above; the
-              ///< overlap end's whole creep (manifold off) by BDF from `bdf_from_beta`
+  automatic,  ///< by regime (CollisionOptions): rk_table below `erk_below_beta` (rel_tol >= 1e-12),
+              ///< Adams above; the overlap end's whole creep (manifold off) by ERK/Adams then BDF
+              ///< from `bdf_from_beta`
+  rk_table,   ///< the Fehlberg 13(7)8 table SUNDIALS ships (ARKODE_FEHLBERG_13_7_8), stepped in plain
+              ///< C++ over the four states with ERKStep's roots and hand-overs: fastest while not stiff
 };
 
 enum class Termination {
@@ -59,7 +62,7 @@ struct CollisionOptions {
   /// For `automatic`: beta from which the force end uses BDF, > 0. Measured slower than Adams
   /// at every beta (docs/PERFORMANCE.md), so by default never.
   double bdf_from_beta_force = 1e300;
-  /// For `automatic`: ERK below this beta, > 0; above, Adams: at large beta the approach to the
+  /// For `automatic`: the explicit pair (rk_table) below this beta, > 0; above, Adams: at large beta the approach to the
   /// turning point is an exponential decay over ~(5/3) ln(beta) relaxation times, which holds an
   /// explicit method to stability-limited steps; at loose tolerances its solution can then stay
   /// on one side of the force-bracket root and miss the end (beta >= 1e3 at rel-tol 1e-4,
