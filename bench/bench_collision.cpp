@@ -1,9 +1,10 @@
 // Benchmark: median wall time per collision solve, steps per solve, and achieved error against
 // the independent high-precision reference (tests/data/collision_reference.csv), for
 // beta in {0.01, 0.1, 1, 10} and rel-tol in {1e-6, 1e-8, 1e-10}; then, at rel-tol 1e-8, the
-// automatic choice beside CVODE Adams, ARKODE ERK and plain-C++ explicit peers on the same
-// system (bench/explicit_baseline.hpp), with the ratios; then the large-beta grid. Not run by
-// the tests.
+// automatic choice (rk_table there: SUNDIALS' Fehlberg 13(7)8 table in plain C++) beside CVODE
+// Adams, ARKODE ERKStep (the same table) and plain-C++ explicit peers on the same system
+// (bench/explicit_baseline.hpp), with the ratios and the cost per step; then the large-beta grid.
+// Not run by the tests.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -116,7 +117,7 @@ void side_by_side(const std::map<std::pair<double, std::string>, ReferenceTableR
   struct Peer {
     const char* name;
     std::vector<double> medians;
-    double max_err_eps = 0.0, max_err_dur = 0.0, steps = 0.0;
+    double max_err_eps = 0.0, max_err_dur = 0.0, steps = 0.0, us_per_step = 0.0;
   };
   std::vector<Peer> peers = {{"automatic", {}}, {"cvode_adams", {}}, {"arkode_erk", {}},
                              {"plain_dp54", {}}, {"plain_rk4", {}}};
@@ -163,6 +164,7 @@ void side_by_side(const std::map<std::pair<double, std::string>, ReferenceTableR
         p.max_err_eps = std::max(p.max_err_eps, e_eps);
         p.max_err_dur = std::max(p.max_err_dur, e_dur);
         p.steps += static_cast<double>(steps) / 8.0;
+        p.us_per_step += us / static_cast<double>(std::max(steps, 1L)) / 8.0;
         std::printf("%-12s %-6g %-8s %10.2f %7ld %12.3e %12.3e\n", p.name, beta, to_string(c), us, steps, e_eps, e_dur);
       }
     }
@@ -171,8 +173,9 @@ void side_by_side(const std::map<std::pair<double, std::string>, ReferenceTableR
   const double automatic_us = median_of(peers[0].medians);
   for (const Peer& p : peers) {
     const double m = median_of(p.medians);
-    std::printf("%-12s median %8.2f us  mean steps %7.1f  max err eps %.2e  max relerr dur %.2e  ratio to automatic %.2f\n",
-                p.name, m, p.steps, p.max_err_eps, p.max_err_dur, m / automatic_us);
+    std::printf("%-12s median %8.2f us  mean steps %7.1f  us/step %.3f  max err eps %.2e  max relerr dur %.2e  "
+                "ratio to automatic %.2f\n",
+                p.name, m, p.steps, p.us_per_step, p.max_err_eps, p.max_err_dur, m / automatic_us);
   }
 }
 
