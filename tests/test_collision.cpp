@@ -14,6 +14,7 @@
 
 #include "grainscale/collision.hpp"
 #include "grainscale/error.hpp"
+#include "rk_table.hpp"
 
 using namespace grainscale;
 using Catch::Matchers::Contains;
@@ -492,5 +493,53 @@ TEST_CASE("the maximum overlap is taken at tiny beta too (ERKStep can step over 
       CHECK(r.max_overlap == Approx(1.0).epsilon(1e-9));
       CHECK(r.peak_force == Approx(1.25).epsilon(1e-9));
     }
+  }
+}
+
+// The rk_table stepper against exact solutions: y' = lambda y gives exp(lambda h) after one step
+// (an order-8 method is exact to h^8, so halving h divides the local error by about 2^9; the
+// embedded order-7 difference by about 2^8), and the cubic Hermite interpolant reproduces a cubic
+// exactly. Guards the copy of SUNDIALS' table (rows, columns, b and d) into src/rk_table.cpp.
+TEST_CASE("rk_table: the Fehlberg 13(7)8 table copied from SUNDIALS has its orders on y' = lambda y") {
+  const detail::RkTable& t = detail::fehlberg_13_7_8();
+  CHECK(t.stages == 13);
+  CHECK(t.order == 8);
+  CHECK(t.embedding_order == 7);
+  const double lambda[4] = {1.0, -1.0, 0.5, -2.0};
+  const auto f = [&](const double* y, double* d) {
+    for (int n = 0; n < 4; ++n) d[n] = lambda[n] * y[n];
+  };
+  auto step = [&](double h, double* local, double* estimate) {
+    const detail::RkState y{1.0, 1.0, 1.0, 1.0};
+    detail::RkState k0{}, out{}, err{};
+    f(y.data(), k0.data());
+    detail::rk_table_step(t, f, y, k0, h, out, err);
+    for (int n = 0; n < 4; ++n) {
+      local[n] = std::fabs(out[n] - std::exp(lambda[n] * h));
+      estimate[n] = std::fabs(err[n]);
+    }
+  };
+  double l1[4], e1[4], l2[4], e2[4];
+  step(0.4, l1, e1);
+  step(0.2, l2, e2);
+  for (int n = 0; n < 4; ++n) {
+    INFO("lambda = " << lambda[n] << ": local error " << l1[n] << " -> " << l2[n] << ", estimate " << e1[n]
+                     << " -> " << e2[n]);
+    CHECK(l1[n] / l2[n] > std::pow(2.0, 8.5));
+    CHECK(e1[n] / e2[n] > std::pow(2.0, 7.5));
+    CHECK(e1[n] / e2[n] < std::pow(2.0, 8.5));
+  }
+  // y = (t^3, t^2, t, 1) on a step from t = 0.3 of length 0.7: the interpolant is exact.
+  const double t0 = 0.3, h = 0.7;
+  const detail::RkState y0{t0 * t0 * t0, t0 * t0, t0, 1.0}, f0{3 * t0 * t0, 2 * t0, 1.0, 0.0};
+  const double t1 = t0 + h;
+  const detail::RkState y1{t1 * t1 * t1, t1 * t1, t1, 1.0}, f1{3 * t1 * t1, 2 * t1, 1.0, 0.0};
+  for (const double theta : {0.0, 0.25, 0.6, 1.0}) {
+    const double tt = t0 + theta * h;
+    const detail::RkState y = detail::hermite(y0, f0, y1, f1, h, theta);
+    CHECK(y[0] == Approx(tt * tt * tt).epsilon(1e-14));
+    CHECK(y[1] == Approx(tt * tt).epsilon(1e-14));
+    CHECK(y[2] == Approx(tt).epsilon(1e-14));
+    CHECK(y[3] == Approx(1.0).epsilon(1e-14));
   }
 }
