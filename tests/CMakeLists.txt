@@ -5,7 +5,7 @@ add_library(grainscale_test_main OBJECT test_main.cpp)
 target_link_libraries(grainscale_test_main PUBLIC Catch2::Catch2)
 
 # grainscale_add_test(NAME): tests/test_NAME.cpp -> executable test_NAME, one CTest case per
-# Catch2 test case.
+# Catch2 test case. A case that calls GRAINSCALE_SKIP (tests/skip.hpp) is reported as skipped.
 function(grainscale_add_test name)
   add_executable(test_${name} test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE grainscale::grainscale grainscale_test_main nlohmann_json::nlohmann_json
@@ -16,7 +16,7 @@ function(grainscale_add_test name)
     GRAINSCALE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
     GRAINSCALE_CLI="$<TARGET_FILE:grainscale_cli>")
   add_dependencies(test_${name} grainscale_cli)
-  catch_discover_tests(test_${name} TEST_PREFIX "${name}: ")
+  catch_discover_tests(test_${name} TEST_PREFIX "${name}: " PROPERTIES SKIP_REGULAR_EXPRESSION "GRAINSCALE_SKIPPED:")
 endfunction()
 
 grainscale_add_test(contact)

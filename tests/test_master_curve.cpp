@@ -101,13 +101,13 @@ TEST_CASE("master curve agrees with the independent CollisionSolver") {
 }
 
 TEST_CASE("master curve agrees with the independent high-precision table") {
-  // tests/data/collision_reference.csv: an independent high-precision computation (30 digits).
-  // It is the strongest check of the node values; skipped where the file is not present.
-  std::ifstream in(std::string(GRAINSCALE_TEST_DATA_DIR) + "/collision_reference.csv");
-  if (!in) {
-    WARN("tests/data/collision_reference.csv not present: check skipped");
-    return;
-  }
+  // tests/data/collision_reference.csv: an independent high-precision computation (30 digits),
+  // committed with the tests. It is the strongest check of the node values, so a missing or
+  // unreadable file is a failure, not a skip.
+  const std::string path = std::string(GRAINSCALE_TEST_DATA_DIR) + "/collision_reference.csv";
+  std::ifstream in(path);
+  INFO("reference table " << path);
+  REQUIRE(in.good());
   std::string line;
   std::getline(in, line);
   int rows = 0;

@@ -14,6 +14,7 @@
 #include "grainscale/materials.hpp"
 #include "sqlite_handles.hpp"
 #include "material_fixtures.hpp"
+#include "skip.hpp"
 #include "temp_dir.hpp"
 
 using namespace grainscale;
@@ -429,8 +430,7 @@ TEST_CASE("a user database in a missing directory cannot be created unless asked
 
 TEST_CASE("a read-only user database refuses writes clearly") {
   if (::geteuid() == 0) {
-    WARN("running as root: file permissions are not enforced; test_materials_cli covers this with setpriv");
-    return;
+    GRAINSCALE_SKIP("running as root: file permissions are not enforced; test_materials_cli covers this with setpriv");
   }
   TempDir dir;
   const std::string path = dir.file("user.db");

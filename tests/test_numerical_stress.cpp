@@ -1,15 +1,17 @@
 // Numerical stress (issue 7): randomised parameters (fixed seeds) over wide ranges — radii 1e-6 to
 // 10 m, Y 1e5 to 1e12 Pa, rho 10 to 2e4 kg/m^3, A 0 to 1e-2 s, impact speeds 1e-8 to 1e3 m/s,
 // walls and radius ratios down to 1e-6 — through collide and the similarity engine (scale), in
-// the library and a few through the CLI. Every call must give finite results or a clear
-// InputError, end within its step limit or report why not, keep the restitution in [0, 1], and
-// return within a bounded time.
+// the library and a few through the CLI. Every call must give finite results or an InputError
+// that names the field, its value and what is allowed, end within its step limit or report why
+// not, and keep the restitution in [0, 1]. The step limit bounds each call's work; a hang is
+// caught by CTest's timeout. No wall-clock asserts: on the shared 2-core machine they measure the
+// load, not the code (solver timings are in bench/, docs/PERFORMANCE.md).
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include <chrono>
 #include <cmath>
 #include <random>
+#include <regex>
 #include <sstream>
 #include <string>
 
@@ -28,9 +30,6 @@ namespace {
 // A reduced step limit keeps each solve short; the property under test is that the limit holds
 // and is reported, not that every extreme collision ends.
 constexpr long kMaxSteps = 20000;
-// Wall-clock bound per call: generous for AddressSanitizer on a loaded machine; a hang or an
-// unbounded loop blows through it by orders of magnitude.
-constexpr double kMaxSecondsPerCall = 20.0;
 
 class Sampler {
  public:
@@ -60,10 +59,6 @@ std::string describe(const ElasticMaterial& m) {
   s << "Y=" << m.youngs_modulus_pa << " nu=" << m.poisson_ratio << " rho=" << m.density_kg_m3
     << " A=" << m.damping_s.value_or(-1);
   return s.str();
-}
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 SceneMaterial scene_material(const std::string& name, const ElasticMaterial& m) {
@@ -98,6 +93,38 @@ Scene sampled_scene(Sampler& sample, const std::string& name, double wall_chance
   return scene;
 }
 
+// An InputError of collide names what is wrong: a field with its value and allowed range
+// ("body 1: youngs_modulus = 0 Pa is out of range: must be a finite number > 0", src/contact.cpp),
+// or the inputs whose combination leaves double precision, with the derived quantity and value.
+void check_collide_rejection(const std::string& message) {
+  static const std::regex out_of_range(R"([a-z_0-9]+ = \S+ .*is out of range: must )");
+  static const std::regex unrepresentable(R"( give [a-z_0-9 ()/^*]+ = \S+, outside the range of double precision)");
+  INFO("message: " << message);
+  CHECK((std::regex_search(message, out_of_range) || std::regex_search(message, unrepresentable)));
+}
+
+// A sampled scene is rejected for a material value (the sampler draws A = 0, which the
+// viscoelastic effect refuses, in one case in ten): the message must name the JSON pointer of the
+// field, print the value the scene holds there (read back from the scene here; format_number
+// round-trips, so the comparison is exact), and say what is allowed.
+double material_value(const SceneMaterial& m, const std::string& field) {
+  if (field == "youngs_modulus") return m.youngs_modulus_pa;
+  if (field == "poisson_ratio") return m.poisson_ratio;
+  if (field == "density") return m.density_kg_m3;
+  return m.damping_s.value_or(std::nan(""));  // "damping"
+}
+
+void check_scene_rejection(const Scene& scene, const std::string& message) {
+  static const std::regex pattern(
+      R"(^/(particles|wall)/material/(youngs_modulus|poisson_ratio|density|damping) = (\S+) is out of range: must )");
+  INFO("message: " << message);
+  std::smatch m;
+  REQUIRE(std::regex_search(message, m, pattern));
+  const bool wall = m[1] == "wall";
+  REQUIRE((!wall || scene.wall.has_value()));
+  CHECK(std::stod(m[3]) == material_value(wall ? *scene.wall : scene.particles, m[2]));
+}
+
 // The contract of one collision result.
 void check_collision(const CollisionResult& r) {
   CHECK(r.solver.steps <= kMaxSteps);
@@ -124,7 +151,6 @@ TEST_CASE("stress: collide over wide parameter ranges gives finite results or cl
   CollisionSolver solver(options);
   Sampler sample(20240601);
   int ended = 0, not_ended = 0, rejected = 0;
-  double slowest_s = 0.0;
   for (int i = 0; i < 150; ++i) {
     const ElasticMaterial m1 = sample.material();
     const ElasticMaterial m2 = sample.chance(0.5) ? m1 : sample.material();
@@ -136,7 +162,6 @@ TEST_CASE("stress: collide over wide parameter ranges gives finite results or cl
     INFO("case " << i << ": body 1 " << describe(m1) << " R=" << r1 << ", body 2 " << describe(m2)
                  << (wall ? " wall" : " R=" + std::to_string(r2)) << ", g=" << speed << " m/s, "
                  << to_string(criterion));
-    const auto start = std::chrono::steady_clock::now();
     try {
       const ContactPair pair =
           make_contact(Body::sphere(m1, r1), wall ? Body::wall(m2) : Body::sphere(m2, r2));
@@ -153,14 +178,10 @@ TEST_CASE("stress: collide over wide parameter ranges gives finite results or cl
       }
     } catch (const InputError& e) {
       ++rejected;
-      CHECK(std::string(e.what()).size() > 10);
+      check_collide_rejection(e.what());
     }
-    const double s = seconds_since(start);
-    slowest_s = std::max(slowest_s, s);
-    CHECK(s < kMaxSecondsPerCall);
   }
-  WARN("collide stress: " << ended << " ended, " << not_ended << " reported not ended, " << rejected
-                          << " rejected; slowest call " << slowest_s << " s");
+  WARN("collide stress: " << ended << " ended, " << not_ended << " reported not ended, " << rejected << " rejected");
   CHECK(ended > 100);  // the ranges are physical: most collisions must end within the limit
 }
 
@@ -176,7 +197,6 @@ TEST_CASE("stress: scale (similarity engine) over wide parameter ranges stays fi
     INFO("scene " << i << ": " << describe(m) << " R=" << *scene.particle_radius_m << " alpha=" << *scene.lab.alpha
                   << " speeds " << scene.impact_speeds->min_m_s << ".." << scene.impact_speeds->max_m_s
                   << (scene.wall ? " with wall" : ""));
-    const auto start = std::chrono::steady_clock::now();
     try {
       scene.validate();
       const SimilarityReport report = analyse_similarity(scene, {}, options);
@@ -198,9 +218,8 @@ TEST_CASE("stress: scale (similarity engine) over wide parameter ranges stays fi
     } catch (const InputError& e) {
       ++rejected;
       WARN("scene " << i << " rejected: " << e.what());
-      CHECK(std::string(e.what()).size() > 10);
+      check_scene_rejection(scene, e.what());
     }
-    CHECK(seconds_since(start) < 6 * kMaxSecondsPerCall);  // up to 12 solves
   }
   WARN("scale stress: " << analysed << " analysed, " << rejected << " rejected");
   CHECK(analysed > 15);
@@ -222,9 +241,7 @@ TEST_CASE("stress: extreme collide and scale calls through the CLI exit 0 or 2, 
   };
   for (const Case& c : cases) {
     INFO(c.args);
-    const auto start = std::chrono::steady_clock::now();
     const auto r = grainscale::test::run_cli(c.args);
-    CHECK(seconds_since(start) < 6 * kMaxSecondsPerCall);
     INFO(r.err);
     REQUIRE((r.exit_code == 0 || r.exit_code == 2));
     if (r.exit_code == 2) {
@@ -278,7 +295,6 @@ TEST_CASE("stress: match (substitute search) over wide parameter ranges stays fi
     Scene scene = sampled_scene(sample, "match stress " + std::to_string(i), 0.0, 1e-6, 1e2, m);
     INFO("scene " << i << ": " << describe(m) << " R=" << *scene.particle_radius_m << " alpha=" << *scene.lab.alpha
                   << " speeds " << scene.impact_speeds->min_m_s << ".." << scene.impact_speeds->max_m_s);
-    const auto start = std::chrono::steady_clock::now();
     try {
       scene.validate();
       const MatchResult result = match_materials(scene, db, options);
@@ -312,10 +328,8 @@ TEST_CASE("stress: match (substitute search) over wide parameter ranges stays fi
     } catch (const InputError& e) {
       ++rejected;
       WARN("scene " << i << " rejected: " << e.what());
-      CHECK(std::string(e.what()).size() > 10);
+      check_scene_rejection(scene, e.what());
     }
-    // One optimisation and a few collision solves per candidate.
-    CHECK(seconds_since(start) < kMaxSecondsPerCall * 10);
   }
   WARN("match stress: " << matched << " scenes matched (" << candidates << " candidates), " << rejected
                         << " rejected");

@@ -21,6 +21,7 @@
 #include "cli_runner.hpp"
 #include "grainscale/error.hpp"
 #include "grainscale/file_output.hpp"
+#include "skip.hpp"
 #include "temp_dir.hpp"
 
 using grainscale::ExistingFile;
@@ -110,17 +111,19 @@ TEST_CASE("a failing write leaves no partial or temporary file and an existing f
     CHECK(slurp(path) == "old content\n");
     CHECK(listing(dir.path()) == std::vector<std::string>{"out.txt"});
   }
-  SECTION("read-only directory") {
-    if (::geteuid() == 0) {
-      WARN("running as root: directory permissions are not enforced; the CLI test below uses setpriv");
-      return;
-    }
-    std::filesystem::create_directory(dir.file("ro"));
-    std::filesystem::permissions(dir.file("ro"), std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec);
-    CHECK_THROWS_WITH(write_file_atomically(dir.file("ro/out.txt"), "x"), Contains("Permission denied"));
-    std::filesystem::permissions(dir.file("ro"), std::filesystem::perms::owner_all);
-    CHECK(listing(dir.file("ro")).empty());
+}
+
+// Its own test case (not a section of the one above), so that running as root skips only this check.
+TEST_CASE("a write into a read-only directory fails and leaves nothing") {
+  if (::geteuid() == 0) {
+    GRAINSCALE_SKIP("running as root: directory permissions are not enforced; the CLI test below uses setpriv");
   }
+  TempDir dir;
+  std::filesystem::create_directory(dir.file("ro"));
+  std::filesystem::permissions(dir.file("ro"), std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec);
+  CHECK_THROWS_WITH(write_file_atomically(dir.file("ro/out.txt"), "x"), Contains("Permission denied"));
+  std::filesystem::permissions(dir.file("ro"), std::filesystem::perms::owner_all);
+  CHECK(listing(dir.file("ro")).empty());
 }
 
 TEST_CASE("collide --trajectory refuses an existing file unless --force, and a failed write leaves nothing") {
