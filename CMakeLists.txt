@@ -5,14 +5,18 @@ project(grainscale VERSION 0.1.0 LANGUAGES C CXX
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+# Default the build type only for a top-level single-config build: a parent project that adds
+# grainscale with add_subdirectory or FetchContent keeps its own CMAKE_BUILD_TYPE.
+set(GRAINSCALE_IS_TOP_LEVEL ${PROJECT_IS_TOP_LEVEL})
+get_property(grainscale_multi_config GLOBAL PROPERTY GENERATOR_IS_MULTI_CONFIG)
+if(PROJECT_IS_TOP_LEVEL AND NOT grainscale_multi_config AND NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)  # FindUDUNITS2.cmake
 
-set(GRAINSCALE_IS_TOP_LEVEL OFF)
-if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
-  set(GRAINSCALE_IS_TOP_LEVEL ON)
-endif()
+# The generated version header (include/grainscale/version.hpp.in): the version is written once,
+# in project() above; the CLI's --version and the Python module's __version__ read it.
+configure_file(include/grainscale/version.hpp.in ${PROJECT_BINARY_DIR}/include/grainscale/version.hpp @ONLY)
 option(GRAINSCALE_BUILD_TESTS "Build the test suite" ${GRAINSCALE_IS_TOP_LEVEL})
 option(GRAINSCALE_BUILD_BENCH "Build the benchmarks (not run by the tests)" ${GRAINSCALE_IS_TOP_LEVEL})
 option(GRAINSCALE_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
@@ -25,10 +29,18 @@ if(GRAINSCALE_FUZZ)
   set(GRAINSCALE_SANITIZE ON)
 endif()
 
-find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode arkode nvecserial sunlinsoldense sunmatrixdense sunnonlinsolfixedpoint)
-find_package(NLopt 2.7 REQUIRED)
-find_package(nlohmann_json 3.11 REQUIRED)
-find_package(SQLite3 3.40 REQUIRED)
+# The library's dependencies; cmake/install.cmake writes the same versions and components into
+# the installed grainscale-config.cmake (find_dependency).
+set(GRAINSCALE_SUNDIALS_MIN_VERSION 6.4)
+set(GRAINSCALE_SUNDIALS_COMPONENTS cvode arkode nvecserial sunlinsoldense sunmatrixdense sunnonlinsolfixedpoint)
+set(GRAINSCALE_NLOPT_MIN_VERSION 2.7)
+set(GRAINSCALE_NLOHMANN_JSON_MIN_VERSION 3.11)
+set(GRAINSCALE_SQLITE3_MIN_VERSION 3.40)
+find_package(SUNDIALS ${GRAINSCALE_SUNDIALS_MIN_VERSION} REQUIRED COMPONENTS ${GRAINSCALE_SUNDIALS_COMPONENTS})
+find_package(NLopt ${GRAINSCALE_NLOPT_MIN_VERSION} REQUIRED)
+find_package(nlohmann_json ${GRAINSCALE_NLOHMANN_JSON_MIN_VERSION} REQUIRED)
+find_package(SQLite3 ${GRAINSCALE_SQLITE3_MIN_VERSION} REQUIRED)
+find_package(UDUNITS2 REQUIRED)  # cmake/FindUDUNITS2.cmake
 find_package(CLI11 2.1 REQUIRED)
 find_package(Threads REQUIRED)
 
@@ -68,6 +80,7 @@ endif()
 
 add_subdirectory(src)
 add_subdirectory(cli)
+include(cmake/install.cmake)
 
 if(GRAINSCALE_BUILD_TESTS)
   enable_testing()

@@ -16,6 +16,7 @@
 #include "grainscale/error.hpp"
 #include "grainscale/numeric_format.hpp"
 #include "grainscale/terminal_text.hpp"
+#include "grainscale/version.hpp"
 
 namespace {
 
@@ -77,7 +78,7 @@ int run(int argc, char** argv) {
       "(Pöschel, Saluëña & Schwager, PRE 64, 011308 (2001))",
       "grainscale"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "grainscale 0.1.0");
+  app.set_version_flag("--version", std::string("grainscale ") + grainscale::kVersion);
   grainscale::cli::add_collide_command(app);
   grainscale::cli::add_simulate_command(app);
   grainscale::cli::add_materials_command(app);

@@ -101,22 +101,20 @@ set_source_files_properties(${GRAINSCALE_MASTER_CURVE_TABLE} PROPERTIES HEADER_F
 # Position-independent, so that the Python extension (a shared object, python/) can link it.
 set_target_properties(grainscale PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-# UDUNITS-2 (libudunits2-dev) has no CMake package: find its header and library directly.
-find_path(UDUNITS2_INCLUDE_DIR udunits2.h PATH_SUFFIXES udunits2 REQUIRED)
-find_library(UDUNITS2_LIBRARY udunits2 REQUIRED)
 set(GRAINSCALE_UDUNITS2_XML "/usr/share/xml/udunits/udunits2.xml" CACHE FILEPATH
     "UDUNITS-2 unit database (UDUNITS2_XML_PATH overrides it at run time)")
 add_library(grainscale::grainscale ALIAS grainscale)
 target_include_directories(grainscale
-  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+# grainscale_warnings only while building: the installed static library's link interface names
+# the dependencies below (cmake/grainscale-config.cmake.in finds each), not the build's flags.
 target_link_libraries(grainscale
-  PRIVATE grainscale_warnings
+  PRIVATE $<BUILD_INTERFACE:grainscale_warnings>
           SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
           SUNDIALS::sunlinsoldense_shared SUNDIALS::sunnonlinsolfixedpoint_shared
           NLopt::nlopt SQLite::SQLite3 nlohmann_json::nlohmann_json)
-target_include_directories(grainscale SYSTEM PRIVATE ${UDUNITS2_INCLUDE_DIR})
-target_link_libraries(grainscale PRIVATE ${UDUNITS2_LIBRARY})
+target_link_libraries(grainscale PRIVATE UDUNITS2::udunits2)  # cmake/FindUDUNITS2.cmake
 target_compile_definitions(grainscale PRIVATE GRAINSCALE_UDUNITS2_XML="${GRAINSCALE_UDUNITS2_XML}")
 target_compile_features(grainscale PUBLIC cxx_std_17)
 

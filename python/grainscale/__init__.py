@@ -27,6 +27,7 @@ from ._grainscale import (  # noqa: F401  (re-exported)
     Error,
     InputError,
     SolverError,
+    __version__,
     master_curve_beta_max,
 )
 

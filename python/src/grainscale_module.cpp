@@ -26,6 +26,7 @@
 #include "grainscale/scene.hpp"
 #include "grainscale/similarity.hpp"
 #include "grainscale/similarity_report.hpp"
+#include "grainscale/version.hpp"
 
 namespace py = pybind11;
 using namespace grainscale;
@@ -386,6 +387,7 @@ void register_exceptions(py::module_& m) {
 
 PYBIND11_MODULE(_grainscale, m) {
   m.doc() = "C++ core of the grainscale Python module; use the package `grainscale` (docs/python.md).";
+  m.attr("__version__") = grainscale::kVersion;  // generated from project(VERSION) (version.hpp)
   register_exceptions(m);
 
   py::class_<Database>(m, "_Database").def(py::init(&open_database), py::arg("db") = std::nullopt);
