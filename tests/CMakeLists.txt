@@ -4,6 +4,14 @@ include(Catch)
 add_library(grainscale_test_main OBJECT test_main.cpp)
 target_link_libraries(grainscale_test_main PUBLIC Catch2::Catch2)
 
+# CTest labels (ctest -L / -LE): `slow` (over about 10 s on an idle machine), `statistical` (a
+# chi^2 check of one realisation of a chaotic flow, so tied to the release build's floating-point
+# results; .ci/run's asan stage excludes it), `lammps` (runs the lmp executable). A Catch2 test case
+# carries its labels as tags "[label:NAME]" (tests/catch_labels.cmake turns them into LABELS);
+# other tests get them with set_tests_properties below.
+set(grainscale_test_labels slow statistical lammps)
+string(JOIN "," grainscale_test_labels_csv ${grainscale_test_labels})
+
 # grainscale_add_test(NAME): tests/test_NAME.cpp -> executable test_NAME, one CTest case per
 # Catch2 test case. A case that calls GRAINSCALE_SKIP (tests/skip.hpp) is reported as skipped.
 function(grainscale_add_test name)
@@ -17,6 +25,16 @@ function(grainscale_add_test name)
     GRAINSCALE_CLI="$<TARGET_FILE:grainscale_cli>")
   add_dependencies(test_${name} grainscale_cli)
   catch_discover_tests(test_${name} TEST_PREFIX "${name}: " PROPERTIES SKIP_REGULAR_EXPRESSION "GRAINSCALE_SKIPPED:")
+  set(labels_file ${CMAKE_CURRENT_BINARY_DIR}/test_${name}_labels.cmake)
+  add_custom_command(TARGET test_${name} POST_BUILD
+    BYPRODUCTS ${labels_file}
+    COMMAND ${CMAKE_COMMAND} -D TEST_EXECUTABLE=$<TARGET_FILE:test_${name}> -D "TEST_PREFIX=${name}: "
+            -D "LABELS=${grainscale_test_labels_csv}" -D CTEST_FILE=${labels_file}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/catch_labels.cmake
+    VERBATIM)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_${name}_labels_include.cmake
+       "if(EXISTS \"${labels_file}\")\n  include(\"${labels_file}\")\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/test_${name}_labels_include.cmake)
 endfunction()
 
 grainscale_add_test(contact)

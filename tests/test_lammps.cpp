@@ -36,7 +36,8 @@ double solver_restitution(const GranularMaterial& m, double radius_m, double spe
 // LAMMPS integrates with velocity Verlet, whose error for the velocity-dependent damping force is
 // first order in dt (measured: 10x smaller dt, 10x smaller error; ~1e-4 at 2000 steps per
 // collision for beta ~ 1). With 50000 steps per collision the largest difference is ~4e-6.
-TEST_CASE("LAMMPS head-on collisions reproduce the CollisionSolver restitution to 1e-5", "[lammps]") {
+TEST_CASE("LAMMPS head-on collisions reproduce the CollisionSolver restitution to 1e-5",
+          "[lammps][label:lammps][label:slow]") {
   REQUIRE(!find_executable("lmp").empty());
   struct Case {
     const char* name;
@@ -70,7 +71,7 @@ TEST_CASE("LAMMPS head-on collisions reproduce the CollisionSolver restitution t
 // modulus E/(2(1-nu)) instead of E/(2(1-nu^2)); the exporter passes E/(1+nu) to compensate
 // (kCompensateWallModulus). If this test fails, the installed LAMMPS behaves otherwise and the
 // compensation in src/lammps.cpp must follow it.
-TEST_CASE("installed LAMMPS still has the wall modulus defect the exporter compensates", "[lammps]") {
+TEST_CASE("installed LAMMPS still has the wall modulus defect the exporter compensates", "[lammps][label:lammps]") {
   REQUIRE(!find_executable("lmp").empty());
   REQUIRE(kCompensateWallModulus);
   const GranularMaterial m = steel();  // R = 1 cm, 1 m/s, A = 2e-5 s (the measurement of issue 8)

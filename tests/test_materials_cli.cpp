@@ -409,7 +409,7 @@ TEST_CASE("meta.schema_version is compared as text: 4294967297 is newer, not ver
   }
 }
 
-TEST_CASE("a locked rollback-journal database: every verb fails with exit 1 and the same message") {
+TEST_CASE("a locked rollback-journal database: every verb fails with exit 1 and the same message", "[label:slow]") {
   TempDir dir;
   const std::string path = dir.file("locked.db");
   REQUIRE(run_in(dir, "materials --db " + q(path) + " add --name x" + kAddArgs).exit_code == 0);

@@ -114,7 +114,7 @@ TEST_CASE("simulate reads the scene schema: errors name the file and the JSON po
 // 20 s the correct case's chi2/bin scattered over 0.6-3.2 between seeds, docs/simulate.md). The
 // thresholds are the comparison's own (chi2 per bin <= 2 against the block-average errors).
 TEST_CASE("simulate: correct alpha = 16 collapses onto the original, naive alpha = 16 does not",
-          "[simulate][lammps][cli]") {
+          "[simulate][lammps][cli][label:lammps][label:slow][label:statistical]") {
   REQUIRE(!grainscale::find_executable("lmp").empty());
   const std::string dir = grainscale::test::fresh_directory("simulate_small");
   const Run r = cli("simulate '" + kScene + "' --alpha 16 --scaling both --json --workdir '" + dir + "/w'", dir);
@@ -141,7 +141,8 @@ TEST_CASE("simulate: correct alpha = 16 collapses onto the original, naive alpha
 // --compare-with: the same deck on the same rank count is deterministic, so a run compared with
 // its own earlier output must match bin for bin (difference exactly 0); and a reference that
 // cannot be compared is rejected before anything runs. ~10 s: 100 particles, 4 s, naive 49.
-TEST_CASE("simulate --compare-with compares each case with an earlier run's output", "[simulate][lammps][cli]") {
+TEST_CASE("simulate --compare-with compares each case with an earlier run's output",
+          "[simulate][lammps][cli][label:lammps][label:slow]") {
   REQUIRE(!grainscale::find_executable("lmp").empty());
   const std::string dir = grainscale::test::fresh_directory("simulate_compare");
   const std::string common = "simulate '" + kScene + "' --case naive:49 --duration 4 --json --workdir '" + dir + "/w'";
@@ -195,7 +196,8 @@ TEST_CASE("simulate --compare-with compares each case with an earlier run's outp
 // --seeds: each case runs once per seed (the scene's seed 1, then 2), in its own directory; the
 // profile is the mean of the seeds' profiles (recomputed here from the per-seed output) and its
 // error is at least the scatter's standard error. ~10 s: 100 particles, 3 s, naive 49.
-TEST_CASE("simulate --seeds runs independent realisations and averages them", "[simulate][lammps][cli]") {
+TEST_CASE("simulate --seeds runs independent realisations and averages them",
+          "[simulate][lammps][cli][label:lammps][label:slow]") {
   REQUIRE(!grainscale::find_executable("lmp").empty());
   const std::string dir = grainscale::test::fresh_directory("simulate_seeds");
   const Run r = cli("simulate '" + kScene + "' --case naive:49 --duration 3 --seeds 2 --json --workdir '" + dir +
@@ -253,7 +255,7 @@ std::vector<std::pair<pid_t, pid_t>> children_with_groups(pid_t parent) {
 }  // namespace
 
 TEST_CASE("simulate --ranks 2 killed by SIGTERM or SIGINT leaves no process of its LAMMPS group and no profile",
-          "[simulate][lammps][cli]") {
+          "[simulate][lammps][cli][label:lammps]") {
   for (const int signal : {SIGTERM, SIGINT}) {
     INFO("signal " << signal);
     char pattern[] = "/tmp/grainscale-simulate-kill-XXXXXX";
