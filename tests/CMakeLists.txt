@@ -133,21 +133,22 @@ add_dependencies(test_fit_damping_cli grainscale_cli)
 # The installable package (cmake/install.cmake): `cmake --install` into a prefix inside the build
 # tree, then a fresh project (tests/package_consumer/, one source file) configured, built and run
 # against it with find_package(grainscale CONFIG REQUIRED), the way fmt's find-package test works.
-set(package_prefix ${CMAKE_CURRENT_BINARY_DIR}/package_prefix)
-add_test(NAME "package: cmake --install into a prefix"
-         COMMAND ${CMAKE_COMMAND} -D BUILD_DIR=${PROJECT_BINARY_DIR} -D PREFIX=${package_prefix} -D CONFIG=$<CONFIG>
-                 -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/install.cmake)
-set_tests_properties("package: cmake --install into a prefix" PROPERTIES FIXTURES_SETUP grainscale_package)
-set(consumer_options -DCMAKE_PREFIX_PATH=${package_prefix} -DEXPECTED_PREFIX=${package_prefix}
-    -DEXPECTED_VERSION=${PROJECT_VERSION} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER} -DCMAKE_BUILD_TYPE=$<CONFIG>)
-if(GRAINSCALE_SANITIZE)  # the installed library is instrumented: its consumer links the runtimes
-  list(APPEND consumer_options "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined")
+# Not in sanitizer builds: the installed library would carry the instrumentation into the consumer;
+# the release build is the one whose package is checked.
+if(NOT GRAINSCALE_SANITIZE)
+  set(package_prefix ${CMAKE_CURRENT_BINARY_DIR}/package_prefix)
+  add_test(NAME "package: cmake --install into a prefix"
+           COMMAND ${CMAKE_COMMAND} -D BUILD_DIR=${PROJECT_BINARY_DIR} -D PREFIX=${package_prefix} -D CONFIG=$<CONFIG>
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/install.cmake)
+  set_tests_properties("package: cmake --install into a prefix" PROPERTIES FIXTURES_SETUP grainscale_package)
+  set(consumer_options -DCMAKE_PREFIX_PATH=${package_prefix} -DEXPECTED_PREFIX=${package_prefix}
+      -DEXPECTED_VERSION=${PROJECT_VERSION} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER} -DCMAKE_BUILD_TYPE=$<CONFIG>)
+  add_test(NAME "package: find_package(grainscale) from a fresh project builds and runs"
+           COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer
+                   ${CMAKE_CURRENT_BINARY_DIR}/package_consumer
+                   --build-generator ${CMAKE_GENERATOR} --build-makeprogram ${CMAKE_MAKE_PROGRAM}
+                   --build-options ${consumer_options}
+                   --test-command package_consumer)
+  set_tests_properties("package: find_package(grainscale) from a fresh project builds and runs" PROPERTIES
+                       FIXTURES_REQUIRED grainscale_package PASS_REGULAR_EXPRESSION "package consumer: ok")
 endif()
-add_test(NAME "package: find_package(grainscale) from a fresh project builds and runs"
-         COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer
-                 ${CMAKE_CURRENT_BINARY_DIR}/package_consumer
-                 --build-generator ${CMAKE_GENERATOR} --build-makeprogram ${CMAKE_MAKE_PROGRAM}
-                 --build-options ${consumer_options}
-                 --test-command package_consumer)
-set_tests_properties("package: find_package(grainscale) from a fresh project builds and runs" PROPERTIES
-                     FIXTURES_REQUIRED grainscale_package PASS_REGULAR_EXPRESSION "package consumer: ok")
