@@ -18,6 +18,7 @@ packages=(
   pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-matplotlib
   lammps
   clang libclang-rt-14-dev libomp-dev llvm
+  clang-format clang-tidy  # scripts/check_format.sh (.clang-format), clang-tidy -p (.clang-tidy)
 )
 missing=()
 for p in "${packages[@]}"; do
