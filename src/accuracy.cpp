@@ -33,8 +33,8 @@ double relative_difference(double value, double reference) {
 volatile double g_sink = 0.0;  // keeps timed calls from being optimised away
 
 // Median CPU time per call of `fn` (returns a value to sink), in microseconds. Reading the
-// thread CPU clock costs ~3 us on this VM (a system call), so calls are batched until one timed
-// sample lasts >= 1 ms, which keeps the clock's share below 0.3%.
+// thread CPU clock is a system call (its cost: docs/PERFORMANCE.md), so calls are batched until
+// one timed sample lasts >= 1 ms, which keeps the clock's share small.
 template <typename Fn>
 double median_time_us(Fn&& fn, double budget_s) {
   long batch = 1;

@@ -110,7 +110,7 @@ struct Minimum {
 // Why a scan and then NLopt's BOBYQA, and not a local method alone: chi^2(ln A) is flat far from
 // the optimum on both sides (eps -> 1 for tiny A, eps -> 0 or a constant for huge A), and the
 // default bounds span ~13 decades, so a local method started at an arbitrary point can stall on
-// a plateau. A scan of 8 points per decade (cheap: ~100 x N master-curve evaluations of ~0.1 us)
+// a plateau. A scan of 8 points per decade (cheap: ~100 x N master-curve evaluations; docs/PERFORMANCE.md)
 // brackets the minimum between two grid neighbours; eps(beta) is monotonic, so chi^2 has a single
 // minimum at that resolution for data the model can describe. Inside the bracket chi^2 is close
 // to a parabola in ln A (the model is nearly linear over the bracket), which BOBYQA's quadratic
@@ -313,7 +313,7 @@ DampingFitResult fit_damping(const Body& a, const Body& b, const std::vector<Res
   }
   if (r.status != DampingFitStatus::converged) r.warnings.push_back(r.message);
 
-  // Model validity (DESIGN.md §2).
+  // Model validity (docs/model.md §2.9).
   double c = sound_speed_m_s(a.material);
   c = std::min(c, sound_speed_m_s(b.material));
   if (g_max / c > 0.01) {

@@ -16,7 +16,7 @@
 namespace grainscale {
 
 // ---------------------------------------------------------------------------------------------
-// Formulation (DESIGN.md §6). With u = sqrt(x) and the Sundman time ds = u dsigma, Eq. (6)
+// Formulation (docs/model.md §6). With u = sqrt(x) and the Sundman time ds = u dsigma, Eq. (6)
 // becomes the polynomial system
 //   du/dsigma = v/2,   dv/dsigma = -(5/4) u^4 - beta u^2 v,   ds/dsigma = u,
 //   dW/dsigma = beta u^2 v^2            (energy dissipated so far, dimensionless),
@@ -449,8 +449,8 @@ struct CollisionSolver::Impl {
       return explicit_ok ? IntegrationMethod::erk : IntegrationMethod::adams;
     }
     // With the slow manifold the creep integrated is only the short relaxation onto it, where
-    // ERK was measured faster than BDF (beta = 10, rel-tol 1e-8: 96 steps, 94 us against 189
-    // steps, 152 us); BDF is for the whole creep.
+    // ERK was measured faster than BDF (beta = 10, rel-tol 1e-8: fewer steps and less time,
+    // docs/PERFORMANCE.md "Figures moved out of code comments"); BDF is for the whole creep.
     if (beta < options.bdf_from_beta || options.creep_on_slow_manifold) {
       return explicit_ok ? IntegrationMethod::erk : IntegrationMethod::adams;
     }
@@ -709,7 +709,7 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
     const double u5 = Y[U] * Y[U] * Y[U] * Y[U] * Y[U];
     r.dissipated_fraction = 2.0 * Y[W] + (problem.force_end ? u5 : 0.0);
     // Two estimates of eps: the final speed -v, and the energy balance eps^2 = 1 - D
-    // (DESIGN.md §2). D is a quadrature of a positive integrand, accurate in relative terms, so
+    // (docs/model.md §2.6). D is a quadrature of a positive integrand, accurate in relative terms, so
     // sqrt(1 - D) is the sharper estimate while D is small (its error is D/(2 eps^2) times D's
     // relative error; exact for beta = 0); when eps itself is small only -v can resolve it.
     // Force end at large beta: -v is tiny (beta^-5/3) and only absolutely accurate; at the root

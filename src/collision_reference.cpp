@@ -13,7 +13,7 @@
 namespace grainscale::detail {
 namespace {
 
-// u = sqrt(x), ds = u dsigma (DESIGN.md §6), plus the dissipated energy W and the force bracket w.
+// u = sqrt(x), ds = u dsigma (docs/model.md §6), plus the dissipated energy W and the force bracket w.
 enum State { U = 0, V = 1, S = 2, W = 3, F = 4 };
 constexpr int kStates = 5;
 constexpr int kRoots = 2;  // 0: end of collision, 1: v = 0 (maximum overlap)

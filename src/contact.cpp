@@ -155,7 +155,7 @@ ContactPair make_contact(const Body& a, const Body& b, std::optional<double> pai
       p.damping_s = Aa;
       p.damping_rule = PairDamping::same_material;
     } else {
-      // No exact pair rule exists; DESIGN.md §2 prescribes the compliance-weighted mean.
+      // No exact pair rule exists; docs/model.md §2.3 prescribes the compliance-weighted mean.
       p.damping_s = (Aa * ca + Ab * cb) / (ca + cb);
       p.damping_rule = PairDamping::compliance_weighted;
     }

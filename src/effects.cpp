@@ -8,7 +8,7 @@ const std::vector<EffectRule>& effect_rules() {
   // P' = P alpha^a lambda^l. Derivation: lengths ~ alpha, times ~ lambda, so an acceleration
   // ~ alpha/lambda^2 and a kinematic quantity with units m^p s^q ~ alpha^p lambda^q. Each
   // property below is written in such units (K in m^2/s^2, A in s, gamma/rho in m^3/s^2,
-  // eta_f/rho in m^2/s), which is why its exponents are its units' exponents (DESIGN.md §3).
+  // eta_f/rho in m^2/s), which is why its exponents are its units' exponents (docs/model.md §3.1).
   static const std::vector<EffectRule> rules = {
       {Effect::gravity, Property::gravity_acceleration, 1.0, -2.0, Subject::environment,
        "G T^2 / L", "n G = (alpha / lambda^2) G, so lambda = sqrt(alpha / n)", std::nullopt},

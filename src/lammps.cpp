@@ -460,7 +460,7 @@ LammpsDeck make_deck(const GranularSystem& s, const RunOptions& o) {
   const bool viscoelastic = has(s, Effect::viscoelastic);
   const double A = viscoelastic ? mat.damping_s : 0.0;
   const double Y = mat.youngs_modulus_pa, nu = mat.poisson_ratio, rho = mat.density_kg_m3;
-  // E_eff of two bodies of this material, 1/E_eff = 2 (1-nu^2)/Y (DESIGN.md §2).
+  // E_eff of two bodies of this material, 1/E_eff = 2 (1-nu^2)/Y (docs/model.md §2.2).
   const double E_eff = Y / (2.0 * (1.0 - nu * nu));
   // Mindlin tangential stiffness per contact radius, 8 G_eff, 1/G_eff = 2 * 2(2-nu)(1+nu)/Y.
   const double kt_mindlin = 8.0 * Y / (4.0 * (2.0 - nu) * (1.0 + nu));

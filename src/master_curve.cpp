@@ -27,7 +27,7 @@ double clenshaw(const double* c, double x) {
 
 // All three functions of a piece at x. The Chebyshev polynomials are shared and built by the
 // doubling formulas T_2j = 2 T_j^2 - 1, T_2j+1 = 2 T_j T_j+1 - x: a dependency depth of 5 instead
-// of Clenshaw's 23 serial steps, which is what keeps a full evaluation under 100 ns. For |x| <= 1
+// of Clenshaw's 23 serial steps, which is what keeps a full evaluation fast (docs/PERFORMANCE.md). For |x| <= 1
 // the doubling formulas lose at most a few ulps per level, far below the table's 1e-12.
 void evaluate_piece(const TablePiece& p, double x, double out[kFunctions]) {
   double t[kNodes];

@@ -59,7 +59,7 @@ Piece fit(bool small, double lo, double hi, EndCriterion criterion) {
   Piece p;
   p.lo = lo;
   p.hi = hi;
-  // The node solves are independent: spread them over the cores (the build machine has two).
+  // The node solves are independent: spread them over the hardware threads.
   std::vector<double> values[kFunctions];
   for (auto& v : values) v.resize(kNodes);
   const int threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 8);

@@ -67,7 +67,7 @@ class Problem {
     add(choice.centrifuge_factor, n_free_);
     add(choice.time_factor, lambda_free_);
     if (scene.has(Effect::hertz) && scene.impact_speeds) {
-      // DESIGN.md §2: quasi-static Hertz needs g << c; never ask more than the original has.
+      // docs/model.md §2.9: quasi-static Hertz needs g << c; never ask more than the original has.
       const double c0 = std::sqrt(scene.particles.youngs_modulus_pa / scene.particles.density_kg_m3);
       speed_limit_ = std::max(o.max_speed_over_sound_speed, scene.impact_speeds->max_m_s / c0);
       sound_speed_ = std::sqrt(candidate.youngs_modulus_pa / candidate.density_kg_m3);

@@ -371,7 +371,7 @@ SimilarityReport analyse_similarity(const Scene& scene, const ScaleOverrides& ov
     r.naive.beta_factor_formula = std::pow(v.alpha, -1.0) * std::pow(speed_factor, 0.2);
   }
   if (scene.impact_speeds) {
-    // Model validity (DESIGN.md §2): quasi-static Hertz needs g << c = sqrt(Y/rho). The ratio is
+    // Model validity (docs/model.md §2.9): quasi-static Hertz needs g << c = sqrt(Y/rho). The ratio is
     // the same in the correctly scaled system (g and c both scale by alpha/lambda).
     double sound_speed = std::sqrt(scene.particles.youngs_modulus_pa / scene.particles.density_kg_m3);
     if (scene.wall) {
@@ -425,7 +425,7 @@ SimilarityReport analyse_similarity(const Scene& scene, const ScaleOverrides& ov
       r.collision_solves += 3;
       cmp.original_duration_s = cmp.original.duration * so.tau0_s;
       cmp.scaled_duration_s = cmp.scaled.duration * ss.tau0_s;
-      // Model validity (DESIGN.md §2).
+      // Model validity (docs/model.md §2.9).
       // Validity uses the physical (force-end) duration whatever the criterion (docs/collision.md, "End of the collision").
       double physical_duration_s = cmp.original_duration_s;
       if (options.criterion != EndCriterion::force) {

@@ -1,4 +1,4 @@
-// Collision solver. Expected values come from (a) exact anchors (DESIGN.md §2: the elastic
+// Collision solver. Expected values come from (a) exact anchors (docs/model.md §2.6: the elastic
 // Hertz collision and the first-order damping slope, both Beta-function closed forms evaluated
 // here with std::tgamma), and (b) the independent high-precision table
 // tests/data/collision_reference.csv (arbitrary-precision Taylor integration, see

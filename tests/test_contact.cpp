@@ -1,4 +1,4 @@
-// Contact mechanics: expected values from the closed forms of DESIGN.md §2 (Pöschel et al. 2001,
+// Contact mechanics: expected values from the closed forms of docs/model.md §2 (Pöschel et al. 2001,
 // Eqs. 2, 6, 7), re-derived here independently of src/contact.cpp.
 #include <catch2/catch.hpp>
 
@@ -69,7 +69,7 @@ TEST_CASE("dimensionless scales satisfy their defining relations (Eqs. 6-7)") {
   }
 }
 
-TEST_CASE("naive scaling multiplies beta by alpha^(-9/10) (DESIGN.md §2)") {
+TEST_CASE("naive scaling multiplies beta by alpha^(-9/10) (docs/model.md §2.8)") {
   // Same material, all radii times alpha, impact speeds times sqrt(alpha).
   const double R = 0.05, g = 0.8;
   const auto beta_at = [&](double alpha) {
@@ -88,7 +88,7 @@ TEST_CASE("elastic constant K = Y/(rho (1-nu^2))") {
   CHECK(elastic_constant_m2_s2(plexiglass()) == Approx(0.304e7).epsilon(1e-3));
 }
 
-TEST_CASE("A from the viscous constants (Brilliantov et al. 1996, DESIGN.md Eq. 4)") {
+TEST_CASE("A from the viscous constants (Brilliantov et al. 1996, Eq. 4, docs/model.md §2.3)") {
   // eta1 = 0, eta2 = 1 Pa s, Y = 1 Pa, nu = 0.25: (1/3)(9/3)(0.9375)(0.5)/0.0625 = 7.5.
   CHECK(damping_from_viscosity_s(0.0, 1.0, 1.0, 0.25) == Approx(7.5).epsilon(1e-15));
   // 3 eta2 = eta1 cancels the dissipation.

@@ -4,7 +4,7 @@
 
 using namespace grainscale;
 
-// The exponents are DESIGN.md §3's table; with lambda = sqrt(alpha) (gravity, n = 1) they must
+// The exponents are the table of docs/model.md §3.2; with lambda = sqrt(alpha) (gravity, n = 1) they must
 // reduce to the paper's Table II: K ~ alpha, A ~ sqrt(alpha), mu ~ 1.
 TEST_CASE("every effect has exactly one rule, and names round-trip") {
   REQUIRE(effect_rules().size() == all_effects().size());

@@ -187,7 +187,7 @@ TEST_CASE("scale_system takes its exponents from the similarity engine", "[lammp
                                     Effect::rolling_friction, Effect::cohesion_jkr});
   for (double alpha : {1.0 / 16, 16.0}) {
     const ScaleVariables v = simulation_scale_variables(s, alpha);
-    // Gravity fixes lambda = sqrt(alpha / n), n = 1 (DESIGN.md §3).
+    // Gravity fixes lambda = sqrt(alpha / n), n = 1 (docs/model.md §3.3).
     CHECK(v.time_factor == Approx(std::sqrt(alpha)).epsilon(1e-15));
     CHECK(v.centrifuge_factor == 1.0);
     const GranularSystem c = scale_system(s, v, Scaling::correct);

@@ -136,7 +136,7 @@ TEST_CASE("master curve agrees with the independent high-precision table") {
 }
 
 TEST_CASE("master curve exact anchors") {
-  // beta = 0: eps = 1, s_end = (4/5) B(2/5, 1/2), x_max = 1 (DESIGN.md §2).
+  // beta = 0: eps = 1, s_end = (4/5) B(2/5, 1/2), x_max = 1 (docs/model.md §2.6).
   const double s_elastic = 0.8 * std::beta(0.4, 0.5);
   for (EndCriterion c : {EndCriterion::overlap, EndCriterion::force}) {
     const MasterCurvePoint m = master_curve(0.0, c);

@@ -33,7 +33,7 @@ using test::user_db;
 
 TEST_CASE("shipped table holds the paper's steel and plexiglass exactly") {
   const MaterialDatabase db;
-  // Pöschel, Saluëña & Schwager, PRE 64, 011308 (2001), worked example (DESIGN.md §1):
+  // Pöschel, Saluëña & Schwager, PRE 64, 011308 (2001), worked example (docs/model.md §1):
   // steel Y = 20.6e10 Pa, nu = 0.29, rho = 7700; plexiglass Y = 0.32e10 Pa, nu = 0.35, rho = 1200.
   const Material steel = db.get("steel");
   CHECK(steel.youngs_modulus_pa == 2.06e11);
@@ -161,7 +161,7 @@ TEST_CASE("filters by category and property ranges") {
 
 TEST_CASE("search by elastic constant finds plexiglass for the paper's target") {
   const MaterialDatabase db;
-  // DESIGN.md §1: steel scaled by alpha = 0.1 needs K' ~ 0.29e7 m^2/s^2 (2.92e7 * 0.1).
+  // docs/model.md §1: steel scaled by alpha = 0.1 needs K' ~ 0.29e7 m^2/s^2 (2.92e7 * 0.1).
   const double target = 2.92e6;
   const auto matches = db.search_by_elastic_constant(target, std::nullopt, 5);
   REQUIRE(matches.size() == 5);

@@ -192,7 +192,7 @@ TEST_CASE("without viscoelastic nothing is imposed on A and no collision is solv
 }
 
 // Acceptance 4 — the dimensionless collision is invariant under correct scaling; naive scaling
-// multiplies beta by alpha^(-9/10) (DESIGN.md §2, from Eq. 7 with R ~ alpha, g ~ sqrt(alpha)).
+// multiplies beta by alpha^(-9/10) (docs/model.md §2.8, from Eq. 7 with R ~ alpha, g ~ sqrt(alpha)).
 TEST_CASE("Table I systems: beta and restitution invariant, naive factor alpha^(-9/10)") {
   const Scene scene = load_example("table1_inclined_plane.json");
   for (double alpha : {1.0 / 16, 16.0}) {
@@ -215,7 +215,7 @@ TEST_CASE("Table I systems: beta and restitution invariant, naive factor alpha^(
       CHECK(c.scaled_duration_s == Approx(std::sqrt(alpha) * c.original_duration_s).epsilon(1e-9));
       // beta as the solver saw it (CollisionResult::beta) for the naive system.
       CHECK(c.naive.beta / c.original.beta == Approx(std::pow(alpha, -0.9)).epsilon(kRel));
-      // More damped when shrunk, more elastic when enlarged (DESIGN.md §2).
+      // More damped when shrunk, more elastic when enlarged (docs/model.md §2.8).
       if (alpha < 1) CHECK(c.naive.restitution < c.original.restitution);
       else CHECK(c.naive.restitution > c.original.restitution);
     }

@@ -3,7 +3,7 @@
 //
 // A is rarely tabulated; labs measure restitution e at a few impact speeds g. For a contact pair
 // every collision is a function of beta = b A g^(1/5) alone, b = (3/2)(5/4)^(3/5)(kappa/m_eff)^(2/5)
-// (DESIGN.md Eq. 7), so the model of measurement i is eps(b A g_i^(1/5)) and the fit is 1-D:
+// (Eq. 7, docs/model.md §2.5), so the model of measurement i is eps(b A g_i^(1/5)) and the fit is 1-D:
 //
 //   chi^2(A) = sum_i ((e_i - eps(beta_i(A))) / sigma_i)^2,   minimised over theta = ln A in bounds.
 //
@@ -123,7 +123,7 @@ struct DampingFitResult {
   int evaluations = 0;                   ///< chi^2 evaluations (scan + refinement + uncertainty)
   long collision_evaluations = 0;        ///< eps(beta) evaluations in all
   std::vector<DampingFitPoint> points;   ///< in input order
-  std::vector<std::string> warnings;     ///< model validity (DESIGN.md §2), fit quality
+  std::vector<std::string> warnings;     ///< model validity (docs/model.md §2.9), fit quality
 };
 
 /// Fits the pair's A to `data` (the bodies' own damping is ignored). At most one body may be a

@@ -1,4 +1,4 @@
-// grainscale/collision.hpp — the two-body viscoelastic Hertz collision (DESIGN.md §2, §6).
+// grainscale/collision.hpp — the two-body viscoelastic Hertz collision (docs/model.md §2, §6).
 //
 // Everything about one collision is a function of the dimensionless damping beta alone
 // (Pöschel et al. 2001, Eqs. 6-7):  x'' + (5/4) x^(3/2) + beta sqrt(x) x' = 0, x(0) = 0, x'(0) = 1.

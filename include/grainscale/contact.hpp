@@ -1,6 +1,6 @@
 // grainscale/contact.hpp — two-body contact mechanics: effective radius, mass and modulus, the
 // Hertz constant kappa, the viscoelastic dissipative constant A, and the dimensionless collision
-// scales (beta, xi0, tau0) of DESIGN.md §2. SI units everywhere.
+// scales (beta, xi0, tau0) of docs/model.md §2.5. SI units everywhere.
 #pragma once
 
 #include <optional>
@@ -24,7 +24,7 @@ struct ElasticMaterial {
 double elastic_constant_m2_s2(const ElasticMaterial& material);
 
 /// Dissipative constant A [s] from the viscous constants eta_1, eta_2 [Pa s]
-/// (Brilliantov, Spahn, Hertzsch & Pöschel, PRE 53, 5382 (1996); DESIGN.md Eq. 4):
+/// (Brilliantov, Spahn, Hertzsch & Pöschel, PRE 53, 5382 (1996); Eq. 4, docs/model.md §2.3):
 ///   A = (1/3) (3 eta_2 - eta_1)^2 / (3 eta_2 + 2 eta_1) * (1 - nu^2)(1 - 2 nu) / (Y nu^2).
 double damping_from_viscosity_s(double eta1_pa_s, double eta2_pa_s, double youngs_modulus_pa,
                                 double poisson_ratio);
@@ -65,7 +65,7 @@ struct ContactPair {
 ContactPair make_contact(const Body& a, const Body& b,
                          std::optional<double> pair_damping_s = std::nullopt);
 
-/// Scales of the dimensionless collision (DESIGN.md Eqs. 6-7).
+/// Scales of the dimensionless collision (Eqs. 6-7, docs/model.md §2.5).
 struct CollisionScales {
   double beta = 0.0;     ///< the single parameter of the dimensionless equation
   double xi0_m = 0.0;    ///< length unit ((5/4) m_eff/kappa)^(2/5) g^(4/5)

@@ -1,5 +1,5 @@
 // grainscale/effects.hpp — the effects a scene can list and, for each, the one similarity
-// condition it imposes (DESIGN.md §3). This table is the single place where the scaling exponents
+// condition it imposes (docs/model.md §3.2). This table is the single place where the scaling exponents
 // live: the scene parser reads it to know which parameters an effect needs, the similarity engine
 // to compute required values, the matcher to compute mismatches.
 //
@@ -56,7 +56,7 @@ struct EffectRule {
   std::optional<Effect> needs;  ///< an effect that must also be listed (the contact model)
 };
 
-/// One row per effect, in the order of the Effect enum (DESIGN.md §3).
+/// One row per effect, in the order of the Effect enum (docs/model.md §3.2).
 const std::vector<EffectRule>& effect_rules();
 const EffectRule& rule_for(Effect effect);
 

@@ -7,11 +7,11 @@
 // `scale_system()` applies the scale variables with correct or naive scaling; the exponents come
 // from the similarity engine (similarity.hpp, effects.hpp), not from this module.
 //
-// Contact mapping (DESIGN.md §2; LAMMPS pair_granular semantics, checked against
+// Contact mapping (docs/model.md §2.2-2.3; LAMMPS pair_granular semantics, checked against
 // tests/test_lammps.cpp, which runs the decks):
 //   hertz/material:  F_el = (4/3) E_eff a xi, a = sqrt(R_eff xi)  =>  kappa = (4/3) E_eff sqrt(R_eff)
 //                    (Eq. 2), with E_eff = Y/(2(1-nu^2)) for two bodies of one material.
-//   viscoelastic:    LAMMPS F_damp = eta_n0 a m_eff dxi/dt; DESIGN.md F_dis = (3/2) A kappa sqrt(xi)
+//   viscoelastic:    LAMMPS F_damp = eta_n0 a m_eff dxi/dt; docs/model.md F_dis = (3/2) A kappa sqrt(xi)
 //                    dxi/dt = 2 A E_eff a dxi/dt (Eq. 3)  =>  eta_n0 = 2 A E_eff / m_eff, per type pair.
 //   end criterion:   force -> `limit_damping` (no attractive normal force); overlap -> no keyword.
 #pragma once
@@ -29,7 +29,7 @@
 
 namespace grainscale {
 
-/// The effects the LAMMPS exporter can express (the names of DESIGN.md §3).
+/// The effects the LAMMPS exporter can express (the names of docs/model.md §3.2).
 using EffectSet = std::set<Effect>;  // Effect: grainscale/effects.hpp, shared with the scene
 
 /// Parses an effect name for the LAMMPS layer; `field` (e.g. a JSON pointer) names the input in
@@ -90,7 +90,7 @@ struct GranularSystem {
 };
 
 enum class Scaling {
-  correct,  ///< every listed effect's similarity condition met (DESIGN.md §3; Table II with gravity)
+  correct,  ///< every listed effect's similarity condition met (docs/model.md §3.3; Table II with gravity)
   naive,    ///< lengths x alpha only; the material stays the same
 };
 const char* to_string(Scaling scaling);

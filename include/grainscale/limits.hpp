@@ -19,7 +19,7 @@ namespace grainscale {
 // ---- Thresholds (docs/limits.md, "Thresholds") --------------------------------------------------
 
 /// Quasi-static Hertz contact: impact speed over the bar sound speed sqrt(Y/rho) at most this
-/// (DESIGN.md §2). The matcher's hard limit (MatchOptions::max_speed_over_sound_speed) uses it.
+/// (docs/model.md §2.9). The matcher's hard limit (MatchOptions::max_speed_over_sound_speed) uses it.
 inline constexpr double kQuasiStaticMaxSpeedOverSoundSpeed = 0.01;
 /// Viscoelastic model (Brilliantov et al. 1996): the dissipative constant A at most this fraction
 /// of the collision duration (the matcher's restitution comparison uses it too).

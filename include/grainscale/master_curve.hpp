@@ -1,6 +1,6 @@
 // grainscale/master_curve.hpp — restitution, duration and maximum overlap as universal functions
-// of beta (DESIGN.md §2), per end criterion, evaluated from a precomputed table in 60-90 ns instead
-// of a CVODE solve (0.05-1 ms); see docs/PERFORMANCE.md.
+// of beta (docs/model.md §2.5), per end criterion, evaluated from a precomputed table instead
+// of a CVODE solve, hundreds to thousands of times faster (figures: docs/PERFORMANCE.md).
 //
 // How the table is made. At build time, `grainscale_master_curve_generator` (src/) solves the
 // dimensionless collision at Chebyshev nodes with a high-precision CVODE formulation of its own

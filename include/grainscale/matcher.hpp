@@ -1,4 +1,4 @@
-// grainscale/matcher.hpp — the substitute search (DESIGN.md §4): for every candidate lab material,
+// grainscale/matcher.hpp — the substitute search (docs/model.md §4.1): for every candidate lab material,
 // NLopt chooses the continuous scale variables the scene leaves free (alpha inside the lab
 // bounds, the time factor lambda without gravity, the centrifuge factor n inside its range) to
 // minimise the mismatch of the similarity conditions; candidates are ranked by what remains.
@@ -18,7 +18,7 @@
 // The ranking uses the total (stage 1 + stage 2) sum of squares.
 //
 // Hard limit (nonlinear inequality constraint): the scaled system must stay quasi-static,
-// g'_max / c' <= max(0.01, g_max / c) with c = sqrt(Y / rho) (DESIGN.md §2; never stricter than
+// g'_max / c' <= max(0.01, g_max / c) with c = sqrt(Y / rho) (docs/model.md §2.9; never stricter than
 // the original already is). The lab bounds are bound constraints.
 //
 // What the mismatch does to the dynamics: the restitution of the scaled particle-particle

@@ -1,4 +1,4 @@
-// grainscale/plan.hpp — the experiment plan (DESIGN.md §4): the substitute search (matcher.hpp)
+// grainscale/plan.hpp — the experiment plan (docs/model.md §4.2): the substitute search (matcher.hpp)
 // plus everything a lab needs to run the scaled experiment: alpha, lambda, n; every scaled length
 // and observation time; the recommended material and the runners-up with their mismatches and
 // the provenance of every number; lab impact speeds, collision durations and the camera frame
@@ -34,7 +34,7 @@ struct PlanOptions {
   /// Lab impact speeds listed (geometric in the scene's range), in [1, 100].
   int lab_speed_samples = 3;
   /// Without the cohesion_jkr effect, lab impact speeds below this get a warning: very slow
-  /// impacts are dominated by adhesion, which the model lacks (DESIGN.md §2). A heuristic
+  /// impacts are dominated by adhesion, which the model lacks (docs/model.md §2.9). A heuristic
   /// default (sticking speeds of mm-size grains are of order mm/s to cm/s), > 0.
   double adhesion_warning_speed_m_s = 0.01;
   void validate() const;

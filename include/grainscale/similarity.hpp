@@ -1,4 +1,4 @@
-// grainscale/similarity.hpp — the similarity engine (DESIGN.md §3): for a scene and the scale
+// grainscale/similarity.hpp — the similarity engine (docs/model.md §3): for a scene and the scale
 // variables (alpha: lengths, lambda: times, n: centrifuge factor) it lists every condition the
 // scene's effects impose, with the required value of each scaled property per material, fixes
 // or frees the scale variables, and predicts what naive scaling (same materials) does to the
