@@ -4,8 +4,16 @@ include(Catch)
 add_library(grainscale_test_main OBJECT test_main.cpp)
 target_link_libraries(grainscale_test_main PUBLIC Catch2::Catch2)
 
+# CTest labels (ctest -L / -LE): `slow` (over about 10 s on an idle machine), `statistical` (a
+# chi^2 check of one realisation of a chaotic flow, so tied to the release build's floating-point
+# results; .ci/run's asan stage excludes it), `lammps` (runs the lmp executable). A Catch2 test case
+# carries its labels as tags "[label:NAME]" (tests/catch_labels.cmake turns them into LABELS);
+# other tests get them with set_tests_properties below.
+set(grainscale_test_labels slow statistical lammps)
+string(JOIN "," grainscale_test_labels_csv ${grainscale_test_labels})
+
 # grainscale_add_test(NAME): tests/test_NAME.cpp -> executable test_NAME, one CTest case per
-# Catch2 test case.
+# Catch2 test case. A case that calls GRAINSCALE_SKIP (tests/skip.hpp) is reported as skipped.
 function(grainscale_add_test name)
   add_executable(test_${name} test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE grainscale::grainscale grainscale_test_main nlohmann_json::nlohmann_json
@@ -16,7 +24,17 @@ function(grainscale_add_test name)
     GRAINSCALE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
     GRAINSCALE_CLI="$<TARGET_FILE:grainscale_cli>")
   add_dependencies(test_${name} grainscale_cli)
-  catch_discover_tests(test_${name} TEST_PREFIX "${name}: ")
+  catch_discover_tests(test_${name} TEST_PREFIX "${name}: " PROPERTIES SKIP_REGULAR_EXPRESSION "GRAINSCALE_SKIPPED:")
+  set(labels_file ${CMAKE_CURRENT_BINARY_DIR}/test_${name}_labels.cmake)
+  add_custom_command(TARGET test_${name} POST_BUILD
+    BYPRODUCTS ${labels_file}
+    COMMAND ${CMAKE_COMMAND} -D TEST_EXECUTABLE=$<TARGET_FILE:test_${name}> -D "TEST_PREFIX=${name}: "
+            -D "LABELS=${grainscale_test_labels_csv}" -D CTEST_FILE=${labels_file}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/catch_labels.cmake
+    VERBATIM)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_${name}_labels_include.cmake
+       "if(EXISTS \"${labels_file}\")\n  include(\"${labels_file}\")\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/test_${name}_labels_include.cmake)
 endfunction()
 
 grainscale_add_test(contact)
@@ -111,3 +129,26 @@ grainscale_add_test(calibration)
 grainscale_add_test(fit_damping_cli)
 target_link_libraries(test_fit_damping_cli PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_fit_damping_cli grainscale_cli)
+
+# The installable package (cmake/install.cmake): `cmake --install` into a prefix inside the build
+# tree, then a fresh project (tests/package_consumer/, one source file) configured, built and run
+# against it with find_package(grainscale CONFIG REQUIRED), the way fmt's find-package test works.
+# Not in sanitizer builds: the installed library would carry the instrumentation into the consumer;
+# the release build is the one whose package is checked.
+if(NOT GRAINSCALE_SANITIZE)
+  set(package_prefix ${CMAKE_CURRENT_BINARY_DIR}/package_prefix)
+  add_test(NAME "package: cmake --install into a prefix"
+           COMMAND ${CMAKE_COMMAND} -D BUILD_DIR=${PROJECT_BINARY_DIR} -D PREFIX=${package_prefix} -D CONFIG=$<CONFIG>
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/install.cmake)
+  set_tests_properties("package: cmake --install into a prefix" PROPERTIES FIXTURES_SETUP grainscale_package)
+  set(consumer_options -DCMAKE_PREFIX_PATH=${package_prefix} -DEXPECTED_PREFIX=${package_prefix}
+      -DEXPECTED_VERSION=${PROJECT_VERSION} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER} -DCMAKE_BUILD_TYPE=$<CONFIG>)
+  add_test(NAME "package: find_package(grainscale) from a fresh project builds and runs"
+           COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer
+                   ${CMAKE_CURRENT_BINARY_DIR}/package_consumer
+                   --build-generator ${CMAKE_GENERATOR} --build-makeprogram ${CMAKE_MAKE_PROGRAM}
+                   --build-options ${consumer_options}
+                   --test-command package_consumer)
+  set_tests_properties("package: find_package(grainscale) from a fresh project builds and runs" PROPERTIES
+                       FIXTURES_REQUIRED grainscale_package PASS_REGULAR_EXPRESSION "package consumer: ok")
+endif()

@@ -37,7 +37,8 @@ double solver_restitution(const GranularMaterial& m, double radius_m, double spe
 // LAMMPS integrates with velocity Verlet, whose error for the velocity-dependent damping force is
 // first order in dt (measured: 10x smaller dt, 10x smaller error; ~1e-4 at 2000 steps per
 // collision for beta ~ 1). With 50000 steps per collision the largest difference is ~4e-6.
-TEST_CASE("LAMMPS head-on collisions reproduce the CollisionSolver restitution to 1e-5", "[lammps]") {
+TEST_CASE("LAMMPS head-on collisions reproduce the CollisionSolver restitution to 1e-5",
+          "[lammps][label:lammps][label:slow]") {
   REQUIRE(!find_executable("lmp").empty());
   struct Case {
     const char* name;
@@ -71,7 +72,7 @@ TEST_CASE("LAMMPS head-on collisions reproduce the CollisionSolver restitution t
 // modulus E/(2(1-nu)) instead of E/(2(1-nu^2)); the exporter passes E/(1+nu) to compensate where
 // wall_modulus_rule() says the version needs it. The version is read from `lmp -h`; if this test
 // fails, the installed LAMMPS behaves otherwise than its version's rule (docs/simulate.md).
-TEST_CASE("installed LAMMPS: its version's wall rule compensates the defect it measurably has", "[lammps]") {
+TEST_CASE("installed LAMMPS: its version's wall rule compensates the defect it measurably has", "[lammps][label:lammps]") {
   REQUIRE(!find_executable("lmp").empty());
   const LammpsVersion local = detect_lammps_version(find_executable("lmp"));
   INFO("local LAMMPS: " << local.text << " (release " << local.release << ")");
