@@ -151,7 +151,7 @@ double sigma_horizon(double beta) { return 100.0 * std::pow(1.0 + beta, 4.0) + 1
 
 constexpr double kBdfTighterBy = 0.1;
 // rk_table holds its local error estimate to a tenth of the tolerances. Measured against the
-// 30-digit table at rel-tol 1e-8 (beta 0.01 .. 10, both ends; bench/bench_collision): with the
+// 30-digit table at rel-tol 1e-8 (beta 0.01 .. 10, both ends; bench/bench_collision.cpp): with the
 // tolerances as given, 27 steps per solve and a duration error up to 5.5e-9 (beta = 10, force
 // end); with a tenth, 32 steps and at most 6.3e-10 in duration, 1.3e-10 in restitution, so that
 // a rel-tol keeps about the accuracy it gives CVODE and ERKStep (a third: 1.8e-9; a hundredth

@@ -420,7 +420,7 @@ TEST_CASE("every method ends the moderate cases and agrees with the table (erk, 
 }
 
 // Issue 13, acceptance 2: at rel-tol 1e-8 the automatic choice (rk_table there) keeps the accuracy
-// of the default-tolerance test above on the benchmark's rows (bench/bench_collision), against
+// of the default-tolerance test above on the benchmark's rows (bench/bench_collision.cpp), against
 // the independent 30-digit table. With rk_table's error test at the requested tolerance instead
 // of a tenth of it, the beta = 10 force end's duration was 5.5e-9 off (docs/collision.md).
 TEST_CASE("rel-tol 1e-8: the automatic choice keeps the default-tolerance accuracy (beta 0.01 .. 10)") {

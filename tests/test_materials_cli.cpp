@@ -333,7 +333,7 @@ TEST_CASE("a user row whose Young's modulus another tool wrote as text fails eve
   }
 }
 
-TEST_CASE("an inf row written by another tool: plan and export refuse it naming the row; export/import round trip") {
+TEST_CASE("an inf row written by another tool: plan and export refuse it naming the row, export/import round trip") {
   TempDir dir;
   const std::string path =
       user_db_with_one_row(dir, "inf.db", "UPDATE materials SET youngs_modulus_pa = 1e999 WHERE name = 'x'");

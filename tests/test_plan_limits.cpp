@@ -50,7 +50,7 @@ double equal_sphere_yield_speed(const Material& m, double radius) {
 
 }  // namespace
 
-TEST_CASE("granite flume: plastic gold is demoted with its reason; the original's own first yield is stated") {
+TEST_CASE("granite flume: plastic gold is demoted with its reason, the original's own first yield is stated") {
   const Plan p = plan_of("granite_flume.json");
   const MaterialDatabase db;
   const Material granite = *db.find("granite");
@@ -95,7 +95,7 @@ TEST_CASE("the paper's default plan states steel's first-yield speed (bounded by
   CHECK(equal_sphere_yield_speed(steel, 0.1) == Approx(0.996).epsilon(2e-3));
 }
 
-TEST_CASE("sand in water: the lab fluid is chosen or its mismatch stated; Reynolds and Stokes numbers warn") {
+TEST_CASE("sand in water: the lab fluid is chosen or its mismatch stated, Reynolds and Stokes numbers warn") {
   const Plan p = plan_of("sand_in_water.json");
   const CandidateMatch& best = p.candidates.front();
   REQUIRE(best.lab_fluid);  // chosen among the shipped fluids
@@ -163,7 +163,7 @@ TEST_CASE("centrifuge: Coriolis and gravity variation with /lab/centrifuge_radiu
   CHECK_THROWS_WITH(parse_scene(no_centrifuge, resolver, "x"), Catch::Contains("/lab/centrifuge_radius"));
 }
 
-TEST_CASE("every plan format ends with the mismatch budget; JSON keys as in docs/report.md") {
+TEST_CASE("every plan format ends with the mismatch budget, JSON keys as in docs/report.md") {
   const Run text = run_cli("plan");
   const Run json = run_cli("plan --format json");
   const Run md = run_cli("plan --format markdown");

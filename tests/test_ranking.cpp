@@ -81,7 +81,7 @@ TEST_CASE("a candidate measured 10 % off in A ranks above the same candidate wit
   CHECK(measured.damping_checked == std::optional<bool>(true));
 }
 
-TEST_CASE("the elastic centrifuge ranks the original steel at n = 20 first; rounding noise is 0") {
+TEST_CASE("the elastic centrifuge ranks the original steel at n = 20 first, rounding noise is 0") {
   const MaterialDatabase db;
   const MatchResult r = match_materials(parse(kCentrifuge), db);
   const CandidateMatch& best = r.candidates.front();

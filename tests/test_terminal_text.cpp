@@ -30,7 +30,7 @@ std::string q(const std::string& s) { return grainscale::test::shell_quote(s); }
 
 }  // namespace
 
-TEST_CASE("escape_control_characters: C0, DEL, C1 and broken UTF-8 escaped; text, tab, newline and UTF-8 kept") {
+TEST_CASE("escape_control_characters: C0, DEL, C1 and broken UTF-8 escaped, text, tab, newline and UTF-8 kept") {
   CHECK(escape_control_characters("Pöschel, Saluëña & Schwager: 10 µm, ±5 %") == "Pöschel, Saluëña & Schwager: 10 µm, ±5 %");
   CHECK(escape_control_characters("a\tb\nc") == "a\tb\nc");
   CHECK(escape_control_characters("\x1b[31mred\x1b[0m") == "\\x1b[31mred\\x1b[0m");
@@ -55,7 +55,7 @@ TEST_CASE("escape_control_characters: bidirectional embeddings, overrides and is
   CHECK(escape_control_characters("\xe2\x80\x93 en dash") == "\xe2\x80\x93 en dash");
 }
 
-TEST_CASE("a scene name and description with ESC, NUL and C1 reach no text output raw; JSON keeps them exactly") {
+TEST_CASE("a scene name and description with ESC, NUL and C1 reach no text output raw, JSON keeps them exactly") {
   TempDir dir;
   nlohmann::json scene = nlohmann::json::parse(grainscale::test::slurp(std::string(GRAINSCALE_EXAMPLES_DIR) + "/steel_spheres.json"));
   const std::string name = "evil \x1b]0;pwned\x07 \x1b[2J Pöschel \0 nul \xc2\x9b" "31m"s;
