@@ -7,6 +7,7 @@
 #include <cmath>
 #include <optional>
 #include <cstdlib>
+#include <limits>
 #include <mutex>
 
 #include "grainscale/error.hpp"
@@ -177,6 +178,43 @@ const detail::CommonUnit* common_unit(const std::string& unit_text, Dimension d)
   return nullptr;
 }
 
+// k when `slope` is 10^k to within 4 ulp, |k| <= 30; none otherwise. UDUNITS-2 forms prefixed
+// units by multiplying doubles, so its slope for g/cm^3 is one ulp below 1000 and "2 g/cm^3" would
+// become 1999.9999999999998 kg/m^3: a wrong digit in every message and deck that shows it.
+std::optional<int> decimal_power(double slope) {
+  if (!(slope > 0.0) || !std::isfinite(slope)) return std::nullopt;
+  const long k = std::lround(std::log10(slope));
+  if (k < -30 || k > 30) return std::nullopt;
+  std::string ignored;
+  const double power = *parse_decimal("1e" + std::to_string(k), ignored);  // 10^k, correctly rounded
+  if (std::fabs(slope - power) > 4.0 * std::numeric_limits<double>::epsilon() * power) return std::nullopt;
+  return static_cast<int>(k);
+}
+
+// The decimal `number_text` times 10^k, correctly rounded: its exponent shifted by k and the text
+// parsed once (so "2.5" g/cm^3 is 2500 and "10" um is the double nearest 1e-5). None when the
+// shifted text does not parse (an exponent out of range, a subnormal result).
+std::optional<double> shifted_decimal(const std::string& number_text, int k) {
+  const std::size_t e = number_text.find_first_of("eE");
+  long long exponent = 0;
+  std::string problem;
+  if (e != std::string::npos) {
+    const std::optional<long long> given = parse_decimal_integer(number_text.substr(e + 1), problem);
+    if (!given || *given > 100000 || *given < -100000) return std::nullopt;
+    exponent = *given;
+  }
+  return parse_decimal(number_text.substr(0, e) + "e" + std::to_string(exponent + k), problem);
+}
+
+// number (written as number_text) times a linear converter's slope: exactly decimal when the slope
+// is a power of ten, else the product as UDUNITS-2 forms it.
+double scaled(const std::string& number_text, double number, double slope) {
+  if (const std::optional<int> k = decimal_power(slope)) {
+    if (const std::optional<double> exact = shifted_decimal(number_text, *k)) return *exact;
+  }
+  return slope * number;
+}
+
 }  // namespace
 
 const std::vector<detail::CommonUnit>& detail::common_units() {
@@ -254,9 +292,18 @@ double parse_quantity(const std::string& text, Dimension expected) {
     throw InputError("\"" + text + "\" has no unit; " + expectation(expected) +
                      ", or a plain JSON number in " + si_unit(expected));
   }
-  const detail::CommonUnit* common = common_unit(unit_text, expected);
-  // UDUNITS-2's scale converter computes slope * x: the same product, bit for bit.
-  const double value = common ? common->slope * number : detail::udunits_to_si(text, number, unit_text, expected);
+  const std::string number_text = trimmed.substr(0, number_length);
+  double value = 0.0;
+  if (const detail::CommonUnit* common = common_unit(unit_text, expected)) {
+    value = scaled(number_text, number, common->slope);
+  } else {
+    value = detail::udunits_to_si(text, number, unit_text, expected);
+    // A linear converter (0 -> 0) whose slope is a power of ten: the exact decimal, as for the table.
+    if (detail::udunits_to_si(text, 0.0, unit_text, expected) == 0.0) {
+      const double slope = detail::udunits_to_si(text, 1.0, unit_text, expected);
+      if (decimal_power(slope)) value = scaled(number_text, number, slope);
+    }
+  }
   if (!std::isfinite(value)) {
     throw InputError("\"" + text + "\" is out of range after conversion to " +
                      std::string(si_unit(expected)));

@@ -13,7 +13,9 @@ namespace grainscale::detail {
 /// the converter to the SI unit of `dimension` is y = slope * x (cv_get_expression: a scale
 /// converter or, for slope 1, the trivial one). The slopes are UDUNITS-2's own doubles, not the
 /// exact SI factors (g/cm^3 is 0x1.f3fffffffffffp+9, one ulp below 1000); test_units checks each
-/// entry against the installed UDUNITS-2, bit for bit.
+/// entry against the installed UDUNITS-2, bit for bit. parse_quantity uses a slope that is a power
+/// of ten (to 4 ulp) as that exact power: the decimal number's exponent is shifted, so the result
+/// is the correctly rounded decimal product (2 g/cm^3 is 2000 kg/m^3, not 1999.9999999999998).
 struct CommonUnit {
   const char* text;
   Dimension dimension;

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
+#include <map>
 #include <string>
 
 #include "grainscale/error.hpp"
@@ -109,26 +111,53 @@ TEST_CASE("the number of a quantity is decimal: no hexadecimal, inf, nan or subn
 }
 
 // The common units are converted without UDUNITS-2 (src/units.cpp). The reference here is the
-// installed UDUNITS-2 itself (detail::udunits_to_si reads its XML database): every table entry
-// must give the same double, bit for bit, for numbers of every size, and its own dimension only.
-TEST_CASE("common units: the table gives UDUNITS-2's conversion bit for bit") {
+// installed UDUNITS-2 itself (detail::udunits_to_si reads its XML database): every table slope is
+// UDUNITS-2's, bit for bit, and a unit that is not a power of ten of its SI unit (min, h, deg)
+// converts exactly as UDUNITS-2 does. A power-of-ten unit gives the correctly rounded decimal
+// product instead: the reference is glibc's strtod of the shifted decimal text, with the powers
+// from the SI prefixes (written here, not taken from the table), and UDUNITS-2's own product is at
+// most 4 ulp away from it.
+TEST_CASE("common units: the table slopes are UDUNITS-2 slopes, powers of ten convert as exact decimals") {
   REQUIRE(std::getenv("UDUNITS2_XML_PATH") == nullptr);  // the table is for the default database
-  const char* numbers[] = {"1", "0.3", "9.81", "2.65", "2e-5", "0.05", "123456.789", "7.3e-12", "3.1e19", "-4.5", "0"};
+  const std::map<std::string, int> si_power = {{"cm", -2}, {"mm", -3}, {"um", -6}, {"km", 3}, {"ms", -3}, {"us", -6},
+                                               {"cm/s", -2}, {"mm/s", -3}, {"kPa", 3}, {"MPa", 6}, {"GPa", 9},
+                                               {"g/cm^3", 3}, {"mJ/m^2", -3}, {"mPa s", -3}};
+  const std::pair<const char*, int> numbers[] = {{"1", 0},   {"0.3", 0},        {"9.81", 0}, {"2.65", 0},
+                                                 {"2", -5},  {"0.05", 0},       {"123456.789", 0},
+                                                 {"7.3", -12}, {"3.1", 19},     {"-4.5", 0}, {"0", 0}};
   for (const grainscale::detail::CommonUnit& u : grainscale::detail::common_units()) {
     CAPTURE(u.text);
     CHECK(grainscale::detail::udunits_to_si(std::string("1 ") + u.text, 1.0, u.text, u.dimension) == u.slope);
-    for (const char* number : numbers) {
+    const auto power = si_power.find(u.text);
+    for (const auto& [mantissa, exponent] : numbers) {
+      const std::string number = std::string(mantissa) + (exponent ? "e" + std::to_string(exponent) : "");
       CAPTURE(number);
-      const std::string text = std::string(number) + " " + u.text;
-      const double udunits = grainscale::detail::udunits_to_si(text, std::strtod(number, nullptr), u.text, u.dimension);
+      const std::string text = number + " " + u.text;
+      const double udunits = grainscale::detail::udunits_to_si(text, std::strtod(number.c_str(), nullptr), u.text, u.dimension);
       const double table = parse_quantity(text, u.dimension);
-      CHECK(std::memcmp(&udunits, &table, sizeof table) == 0);
+      if (power == si_power.end()) {
+        CHECK(std::memcmp(&udunits, &table, sizeof table) == 0);
+      } else {
+        const std::string shifted = std::string(mantissa) + "e" + std::to_string(exponent + power->second);
+        CHECK(table == std::strtod(shifted.c_str(), nullptr));
+        CHECK(std::fabs(table - udunits) <= 4 * std::numeric_limits<double>::epsilon() * std::fabs(table));
+      }
     }
     // Another dimension still goes to UDUNITS-2 and is refused there, with its message.
     const Dimension other = u.dimension == Dimension::length ? Dimension::time : Dimension::length;
     CHECK_THROWS_WITH(parse_quantity(std::string("1 ") + u.text, other), Catch::Contains("wrong dimension"));
   }
+  // The digits a user wrote: decimal literals are correctly rounded by the compiler.
+  CHECK(parse_quantity("2 g/cm^3", Dimension::density) == 2000.0);
+  CHECK(parse_quantity("2.5 g/cm^3", Dimension::density) == 2500.0);
+  CHECK(parse_quantity("10 um", Dimension::length) == 1e-5);
+  CHECK(parse_quantity("0.3 mm", Dimension::length) == 3e-4);
+  CHECK(parse_quantity("7.28 GPa", Dimension::pressure) == 7.28e9);
+  CHECK(parse_quantity("2.5e-3 cm", Dimension::length) == 2.5e-5);
+  CHECK(parse_quantity("1.5 h", Dimension::time) == 5400.0);
+  // Spellings UDUNITS-2 parses whose converter is a power of ten get the same exact decimal.
+  CHECK(parse_quantity("2 g cm-3", Dimension::density) == 2000.0);
+  CHECK(parse_quantity("10 micrometer", Dimension::length) == 1e-5);
   // Spellings outside the table (spaces, exponents without ^, UTF-8) are UDUNITS-2's.
-  CHECK(parse_quantity("2 g cm-3", Dimension::density) == parse_quantity("2 g/cm^3", Dimension::density));
   CHECK(parse_quantity("9.81 m s-2", Dimension::acceleration) == 9.81);
 }
