@@ -574,7 +574,7 @@ struct CollisionSolver::Impl {
     // The force end comes before the creeping phase.
     // Below rel-tol 1e-12 the explicit pair's error test meets its round-off (a 13-stage step sums
     // terms far larger than the error it must resolve) and fails with |h| = hmin (the
-    // similarity engine solves at 5e-14): CVODE there.
+    // similarity engine solves at 1e-12, the tightest rk_table takes): CVODE there.
     const bool explicit_ok = beta < options.erk_below_beta && options.rel_tol >= 1e-12;
     // The explicit pair is rk_table: the same Fehlberg 13(7)8 table as ERKStep, without ARKODE's
     // per-step vector machinery (docs/PERFORMANCE.md, "Side by side").

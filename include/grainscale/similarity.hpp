@@ -142,10 +142,14 @@ struct SimilarityOptions {
   EndCriterion criterion = kDefaultEndCriterion;
   /// Options of the collision solves. rel_tol is tighter than the solver's default: with 1e-11
   /// the solver's answer jumps by ~1e-11 between betas one ulp apart (a different step sequence),
-  /// which would hide the invariance of the correctly scaled collision; 5e-14 keeps it < 1e-13.
+  /// which would hide the invariance of the correctly scaled collision. 1e-12 is the tightest the
+  /// automatic method solves with the explicit rk_table pair (docs/collision.md): the restitutions
+  /// move by at most 2.6e-13 against the CVODE solves at 5e-14 used before, the invariance of the
+  /// shipped examples is 1e-16, and a default plan takes 35 % fewer instructions
+  /// (docs/PERFORMANCE.md, "Plan").
   CollisionOptions collision = [] {
     CollisionOptions o;
-    o.rel_tol = 5e-14;
+    o.rel_tol = 1e-12;
     return o;
   }();
   /// Impact speeds sampled in [min, max] (geometrically spaced), >= 1; one when min == max.
