@@ -15,6 +15,7 @@
 
 #include "grainscale/plan.hpp"
 #include "grainscale/report.hpp"
+#include "grainscale/resolver.hpp"
 
 namespace {
 

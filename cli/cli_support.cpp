@@ -12,6 +12,7 @@
 #include "grainscale/error.hpp"
 #include "grainscale/numeric_format.hpp"
 #include "grainscale/file_output.hpp"
+#include "grainscale/resolver.hpp"
 
 namespace grainscale::cli {
 

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "grainscale/master_curve.hpp"
-#include "grainscale/materials.hpp"
+#include "grainscale/material_database.hpp"
 #include "grainscale/scene.hpp"
 
 namespace grainscale::cli {

@@ -14,7 +14,7 @@
 #include "grainscale/contact.hpp"
 #include "grainscale/error.hpp"
 #include "grainscale/limits.hpp"
-#include "grainscale/materials.hpp"
+#include "grainscale/material_database.hpp"
 #include "grainscale/numeric_format.hpp"
 
 namespace grainscale::cli {

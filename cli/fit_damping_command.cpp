@@ -20,7 +20,7 @@
 #include "grainscale/calibration_report.hpp"
 #include "grainscale/contact.hpp"
 #include "grainscale/error.hpp"
-#include "grainscale/materials.hpp"
+#include "grainscale/material_database.hpp"
 
 namespace grainscale::cli {
 namespace {

@@ -12,6 +12,7 @@
 #include "grainscale/error.hpp"
 #include "grainscale/matcher.hpp"
 #include "grainscale/report.hpp"
+#include "grainscale/resolver.hpp"
 
 namespace grainscale::cli {
 namespace {

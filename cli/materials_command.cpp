@@ -15,7 +15,8 @@
 #include "commands.hpp"
 #include "grainscale/error.hpp"
 #include "grainscale/material_reports.hpp"
-#include "grainscale/materials.hpp"
+#include "grainscale/material_database.hpp"
+#include "grainscale/material_formats.hpp"
 #include "grainscale/terminal_text.hpp"
 
 namespace grainscale::cli {

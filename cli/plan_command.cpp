@@ -14,6 +14,7 @@
 #include "grainscale/error.hpp"
 #include "grainscale/plan.hpp"
 #include "grainscale/report.hpp"
+#include "grainscale/resolver.hpp"
 
 namespace grainscale::cli {
 

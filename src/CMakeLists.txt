@@ -76,12 +76,13 @@ add_library(grainscale
   small_vector_ops.cpp
   lammps.cpp
   density_profile.cpp
-  materials.cpp
+  material_database.cpp
   ${GRAINSCALE_SHIPPED_DB_CPP}
   $<TARGET_OBJECTS:grainscale_material_rows>
   units.cpp
   effects.cpp
   scene.cpp
+  resolver.cpp
   similarity.cpp
   matcher.cpp
   plan.cpp

@@ -11,7 +11,7 @@
 #include "grainscale/calibration.hpp"
 #include "grainscale/error.hpp"
 #include "grainscale/input_file.hpp"
-#include "material_names.hpp"
+#include "name_key.hpp"
 #include "grainscale/numeric_format.hpp"
 
 namespace grainscale {

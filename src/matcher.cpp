@@ -15,6 +15,7 @@
 #include "grainscale/error.hpp"
 #include "grainscale/limits.hpp"
 #include "grainscale/numeric_format.hpp"
+#include "grainscale/resolver.hpp"
 
 namespace grainscale {
 namespace {

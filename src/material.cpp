@@ -7,8 +7,8 @@
 
 #include "grainscale/error.hpp"
 #include "grainscale/terminal_text.hpp"
-#include "grainscale/materials.hpp"
-#include "material_names.hpp"
+#include "grainscale/material.hpp"
+#include "name_key.hpp"
 #include "grainscale/numeric_format.hpp"
 
 namespace grainscale {
@@ -189,34 +189,6 @@ void Material::validate(const std::string& ctx) const {
     throw InputError(ctx + "source is empty: the source of youngs_modulus_pa, poisson_ratio and "
                            "density_kg_m3 is required");
   }
-}
-
-bool ValueRange::contains(double value) const {
-  return (!min || value >= *min) && (!max || value <= *max);
-}
-
-void MaterialFilter::validate() const {
-  if (category) {
-    const auto& cats = material_categories();
-    if (std::find(cats.begin(), cats.end(), *category) == cats.end()) {
-      std::string allowed;
-      for (const auto& c : cats) allowed += (allowed.empty() ? "" : ", ") + c;
-      throw InputError("category = '" + *category + "' is not allowed: must be one of " + allowed);
-    }
-  }
-  auto check = [](const ValueRange& r, const char* field) {
-    for (const auto& bound : {r.min, r.max}) {
-      if (bound && std::isnan(*bound)) throw InputError(std::string(field) + " range bound is not a number");
-    }
-    if (r.min && r.max && *r.min > *r.max) {
-      throw InputError(std::string(field) + " range is empty: min = " + format_number(*r.min) +
-                       " > max = " + format_number(*r.max));
-    }
-  };
-  check(youngs_modulus_pa, "youngs_modulus_pa");
-  check(poisson_ratio, "poisson_ratio");
-  check(density_kg_m3, "density_kg_m3");
-  check(elastic_constant_m2_s2, "elastic_constant_m2_s2");
 }
 
 }  // namespace grainscale

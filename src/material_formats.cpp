@@ -9,7 +9,7 @@
 
 #include "csv.hpp"
 #include "grainscale/error.hpp"
-#include "grainscale/materials.hpp"
+#include "grainscale/material_formats.hpp"
 #include "material_table.hpp"
 #include "grainscale/numeric_format.hpp"
 #include "json_checked.hpp"

@@ -6,18 +6,10 @@
 #include <string>
 
 #include "grainscale/error.hpp"
-#include "grainscale/materials.hpp"
+#include "grainscale/material.hpp"
+#include "name_key.hpp"
 
 namespace grainscale::detail {
-
-/// ASCII lower case, the comparison key of names and aliases.
-inline std::string name_key(const std::string& s) {
-  std::string key = s;
-  for (char& c : key) {
-    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
-  }
-  return key;
-}
 
 /// Every name and alias already taken, with a description of its owner.
 class NameRegistry {

@@ -3,6 +3,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "grainscale/material_formats.hpp"
+
 #include "json_values.hpp"
 
 namespace grainscale {

@@ -5,7 +5,7 @@
 
 #include "grainscale/error.hpp"
 #include "grainscale/terminal_text.hpp"
-#include "material_names.hpp"
+#include "name_key.hpp"
 
 namespace grainscale::detail {
 namespace {
@@ -350,7 +350,7 @@ std::optional<int> schema_version(const Connection& db) {
   Statement s(db, "SELECT value FROM meta WHERE key = 'schema_version'");
   const bool present = s.step("cannot read the schema version");
   const std::string text = present ? s.column_text(0) : std::string();
-  constexpr int newest = MaterialDatabase::kSchemaVersion;
+  constexpr int newest = kNewestSchemaVersion;
   for (int known = 1; known <= newest; ++known) {
     if (text == std::to_string(known)) return known;
   }

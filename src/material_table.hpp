@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "grainscale/fluids.hpp"
-#include "grainscale/materials.hpp"
+#include "grainscale/material.hpp"
 #include "grainscale/measurements.hpp"
 #include "sqlite_handles.hpp"
 
@@ -61,6 +61,10 @@ void insert_restitution_records(const Connection& db, const std::vector<Restitut
 /// Fluids in id order; none before schema version 2.
 std::vector<FluidRecord> read_fluids(const Connection& db);
 void insert_fluids(const Connection& db, const std::vector<FluidRecord>& fluids);
+
+/// Newest schema version of materials_db/schema.sql this code reads and writes; public as
+/// MaterialDatabase::kSchemaVersion (material_database.cpp asserts that they agree).
+inline constexpr int kNewestSchemaVersion = 2;
 
 /// The schema version recorded in `meta`, or empty when the database has no `meta` table.
 std::optional<int> schema_version(const Connection& db);

@@ -10,6 +10,7 @@
 
 #include "grainscale/calibration.hpp"
 #include "grainscale/error.hpp"
+#include "grainscale/material_database.hpp"
 #include "restitution_synthetic.hpp"
 
 using namespace grainscale;

@@ -9,6 +9,7 @@
 #include "grainscale/density_profile.hpp"
 #include "grainscale/error.hpp"
 #include "grainscale/lammps.hpp"
+#include "grainscale/resolver.hpp"
 
 using namespace grainscale;
 

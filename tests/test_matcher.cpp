@@ -9,6 +9,7 @@
 #include "grainscale/matcher.hpp"
 #include "grainscale/materials.hpp"
 #include "grainscale/scene.hpp"
+#include "grainscale/resolver.hpp"
 
 using namespace grainscale;
 

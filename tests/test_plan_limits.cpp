@@ -12,6 +12,7 @@
 #include "grainscale/plan.hpp"
 #include "grainscale/report.hpp"
 #include "grainscale/scene.hpp"
+#include "grainscale/resolver.hpp"
 #include "temp_dir.hpp"
 
 using namespace grainscale;

@@ -13,6 +13,7 @@
 #include "grainscale/materials.hpp"
 #include "grainscale/plan.hpp"
 #include "grainscale/scene.hpp"
+#include "grainscale/resolver.hpp"
 #include "material_fixtures.hpp"
 #include "temp_dir.hpp"
 

@@ -6,6 +6,7 @@
 
 #include "grainscale/error.hpp"
 #include "grainscale/input_file.hpp"
+#include "grainscale/resolver.hpp"
 #include "temp_dir.hpp"
 
 using namespace grainscale;

@@ -6,6 +6,7 @@
 
 #include "grainscale/contact.hpp"
 #include "grainscale/error.hpp"
+#include "grainscale/resolver.hpp"
 
 using namespace grainscale;
 

@@ -24,7 +24,7 @@
 
 #include "grainscale/error.hpp"
 #include "csv.hpp"
-#include "grainscale/materials.hpp"
+#include "grainscale/material_formats.hpp"
 #include "grainscale/numeric_format.hpp"
 #include "material_names.hpp"
 #include "material_table.hpp"
@@ -193,9 +193,9 @@ int run(const std::string& dir, const std::string& out_path) {
   detail::Connection db(":memory:", SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, "shipped materials database");
   db.exec(schema.c_str(), "schema.sql failed");
   const auto version = detail::schema_version(db);
-  if (!version || *version != MaterialDatabase::kSchemaVersion) {
+  if (!version || *version != detail::kNewestSchemaVersion) {
     throw DatabaseError("schema.sql records schema_version " + (version ? std::to_string(*version) : "none") +
-                        " but the code supports " + std::to_string(MaterialDatabase::kSchemaVersion));
+                        " but the code supports " + std::to_string(detail::kNewestSchemaVersion));
   }
   {
     detail::Transaction tx(db);

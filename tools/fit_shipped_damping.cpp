@@ -12,7 +12,7 @@
 #include "csv.hpp"
 #include "grainscale/calibration.hpp"
 #include "grainscale/error.hpp"
-#include "grainscale/materials.hpp"
+#include "grainscale/material_formats.hpp"
 #include "grainscale/numeric_format.hpp"
 
 namespace {

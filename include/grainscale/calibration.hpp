@@ -29,7 +29,8 @@
 #include "grainscale/collision.hpp"
 #include "grainscale/contact.hpp"
 #include "grainscale/master_curve.hpp"
-#include "grainscale/materials.hpp"
+#include "grainscale/material.hpp"
+#include "grainscale/measurements.hpp"
 
 namespace grainscale {
 

@@ -37,7 +37,7 @@
 #include "grainscale/fluids.hpp"
 #include "grainscale/limits.hpp"
 #include "grainscale/master_curve.hpp"
-#include "grainscale/materials.hpp"
+#include "grainscale/material_database.hpp"
 #include "grainscale/scene.hpp"
 #include "grainscale/similarity.hpp"
 

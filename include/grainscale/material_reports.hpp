@@ -1,14 +1,14 @@
 // grainscale/material_reports.hpp — the JSON documents of `grainscale materials show` and
 // `materials search` (keys in docs/materials.md): one material with its restitution
 // measurements, and an elastic-constant search. The CLI and the Python module both render
-// through here; `materials list` is materials_to_json() (materials.hpp).
+// through here; `materials list` is materials_to_json() (material_formats.hpp).
 #pragma once
 
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "grainscale/materials.hpp"
+#include "grainscale/material_database.hpp"
 #include "grainscale/measurements.hpp"
 
 namespace grainscale {

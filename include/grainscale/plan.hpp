@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "grainscale/matcher.hpp"
-#include "grainscale/materials.hpp"
+#include "grainscale/material_database.hpp"
 #include "grainscale/scene.hpp"
 #include "grainscale/similarity.hpp"
 

@@ -1,7 +1,8 @@
 // grainscale/scene.hpp — a granular system as the user describes it (scene file, JSON version 1;
 // schema in docs/scene.md): its effects, materials, lengths, impact speeds, observation times and
 // lab limits. All values SI. Material names are resolved through a MaterialResolver, the seam to
-// the materials database (database_material_resolver; shipped_material_resolver for the shipped rows).
+// the materials database (grainscale/resolver.hpp: database_material_resolver;
+// shipped_material_resolver for the shipped rows). The scene knows no database.
 #pragma once
 
 #include <functional>
@@ -12,7 +13,6 @@
 
 #include "grainscale/collision.hpp"
 #include "grainscale/contact.hpp"
-#include "grainscale/materials.hpp"
 #include "grainscale/effects.hpp"
 
 namespace grainscale {
@@ -30,7 +30,7 @@ struct SceneMaterial {
   std::string source;                         ///< provenance of the numbers
   std::string category;                       ///< database category ("" for a material given inline only)
   std::optional<double> damping_uncertainty_s;           ///< one sigma of A [s]
-  std::string damping_flag;                              ///< of a fitted A (materials.hpp)
+  std::string damping_flag;                              ///< of a fitted A (material.hpp)
   std::optional<double> yield_strength_pa;               ///< first yield [Pa] (docs/limits.md)
   std::optional<double> surface_energy_uncertainty_j_m2; ///< one sigma of gamma [J/m^2]
 
@@ -39,23 +39,11 @@ struct SceneMaterial {
 
 /// Looks a material name up. `find` returns nullopt when the name is unknown; `description`
 /// says what was searched, for messages ("built-in table (steel, plexiglass)").
-/// To plug in the materials database, wrap MaterialDatabase::find in `find`.
+/// The materials database plugs in through grainscale/resolver.hpp.
 struct MaterialResolver {
   std::function<std::optional<SceneMaterial>(const std::string& name)> find;
   std::string description;
 };
-
-/// Resolves names (and aliases, case-insensitively) through a materials database: the shipped
-/// table plus the user database it was opened with. A row without a Poisson ratio is an
-/// InputError naming it. Sources of A, mu and gamma are appended to `source`.
-MaterialResolver database_material_resolver(std::shared_ptr<const MaterialDatabase> db);
-
-/// A database row as a scene material (the resolver's conversion). Throws InputError naming the
-/// row when its Poisson ratio is unknown.
-SceneMaterial scene_material_from(const Material& row);
-
-/// The shipped materials only (the database embedded in the library).
-MaterialResolver shipped_material_resolver();
 
 struct Fluid {
   std::optional<double> viscosity_pa_s;  ///< for stokes_drag

@@ -23,6 +23,7 @@
 #include "grainscale/matcher.hpp"
 #include "grainscale/plan.hpp"
 #include "grainscale/report.hpp"
+#include "grainscale/resolver.hpp"
 #include "grainscale/scene.hpp"
 #include "grainscale/similarity.hpp"
 #include "grainscale/similarity_report.hpp"

@@ -6,6 +6,7 @@
 
 #include "fuzz_contract.hpp"
 #include "grainscale/scene.hpp"
+#include "grainscale/resolver.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const grainscale::MaterialResolver resolver = grainscale::shipped_material_resolver();

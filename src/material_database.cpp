@@ -1,5 +1,5 @@
 // MaterialDatabase: the embedded shipped table (read-only, in memory) plus the user database file.
-#include "grainscale/materials.hpp"
+#include "grainscale/material_database.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +11,7 @@
 
 #include "grainscale/error.hpp"
 #include "grainscale/input_file.hpp"
+#include "grainscale/material_formats.hpp"
 #include "material_names.hpp"
 #include "material_table.hpp"
 #include "grainscale/numeric_format.hpp"
@@ -67,6 +68,37 @@ std::string lower_extension(const std::string& path) {
 }
 
 }  // namespace
+
+static_assert(MaterialDatabase::kSchemaVersion == detail::kNewestSchemaVersion,
+              "the public schema version is the one of the table code (material_table.hpp)");
+
+bool ValueRange::contains(double value) const {
+  return (!min || value >= *min) && (!max || value <= *max);
+}
+
+void MaterialFilter::validate() const {
+  if (category) {
+    const auto& cats = material_categories();
+    if (std::find(cats.begin(), cats.end(), *category) == cats.end()) {
+      std::string allowed;
+      for (const auto& c : cats) allowed += (allowed.empty() ? "" : ", ") + c;
+      throw InputError("category = '" + *category + "' is not allowed: must be one of " + allowed);
+    }
+  }
+  auto check = [](const ValueRange& r, const char* field) {
+    for (const auto& bound : {r.min, r.max}) {
+      if (bound && std::isnan(*bound)) throw InputError(std::string(field) + " range bound is not a number");
+    }
+    if (r.min && r.max && *r.min > *r.max) {
+      throw InputError(std::string(field) + " range is empty: min = " + format_number(*r.min) +
+                       " > max = " + format_number(*r.max));
+    }
+  };
+  check(youngs_modulus_pa, "youngs_modulus_pa");
+  check(poisson_ratio, "poisson_ratio");
+  check(density_kg_m3, "density_kg_m3");
+  check(elastic_constant_m2_s2, "elastic_constant_m2_s2");
+}
 
 void MaterialDatabaseOptions::validate() const {
   if (busy_timeout_ms < 0 || busy_timeout_ms > 600000) {
