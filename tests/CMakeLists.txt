@@ -111,3 +111,6 @@ grainscale_add_test(calibration)
 grainscale_add_test(fit_damping_cli)
 target_link_libraries(test_fit_damping_cli PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_fit_damping_cli grainscale_cli)
+
+# The include graph points only down the layers (scripts/check_include_layers.sh, issue 14).
+add_test(NAME include_layers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_include_layers.sh ${PROJECT_SOURCE_DIR})
