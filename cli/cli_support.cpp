@@ -16,26 +16,6 @@
 
 namespace grainscale::cli {
 
-void require_positive(const std::string& flag, double value, const char* unit) {
-  if (!(std::isfinite(value) && value > 0.0)) {
-    throw InputError(flag + " = " + format_number(value) + (*unit ? " " : "") + unit +
-                     " is out of range: must be a finite number > 0");
-  }
-}
-
-void require_non_negative(const std::string& flag, double value, const char* unit) {
-  if (!(std::isfinite(value) && value >= 0.0)) {
-    throw InputError(flag + " = " + format_number(value) + (*unit ? " " : "") + unit +
-                     " is out of range: must be a finite number >= 0");
-  }
-}
-
-void require_poisson(const std::string& flag, double value) {
-  if (!(std::isfinite(value) && value > -1.0 && value < 0.5)) {
-    throw InputError(flag + " = " + format_number(value) + " is out of range: must lie in (-1, 0.5)");
-  }
-}
-
 nlohmann::json json_or_null(std::optional<double> value) {
   if (!value || !std::isfinite(*value)) return nullptr;
   return *value;

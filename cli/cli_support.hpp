@@ -10,15 +10,9 @@
 #include "grainscale/master_curve.hpp"
 #include "grainscale/material_database.hpp"
 #include "grainscale/scene.hpp"
+#include "grainscale/validation.hpp"  // require_positive("--flag", ...): the one range check
 
 namespace grainscale::cli {
-
-/// Throws InputError "--flag = value unit is out of range: must be ..." unless value > 0 and finite.
-void require_positive(const std::string& flag, double value, const char* unit);
-/// Same for value >= 0.
-void require_non_negative(const std::string& flag, double value, const char* unit);
-/// Poisson ratio in (-1, 0.5).
-void require_poisson(const std::string& flag, double value);
 
 /// Number as JSON, or null when empty.
 nlohmann::json json_or_null(std::optional<double> value);

@@ -65,7 +65,7 @@ ElasticMaterial material_from(const BodyFlags& f, const std::string& suffix) {
   m.density_kg_m3 = need(f.density, "density");
   m.damping_s = f.damping;
   require_positive("--youngs" + suffix, m.youngs_modulus_pa, "Pa");
-  require_poisson("--poisson" + suffix, m.poisson_ratio);
+  require_poisson_ratio("--poisson" + suffix, m.poisson_ratio);
   require_positive("--density" + suffix, m.density_kg_m3, "kg/m^3");
   if (m.damping_s) require_non_negative("--damping" + suffix, *m.damping_s, "s");
   return m;

@@ -106,7 +106,7 @@ ElasticMaterial elastic_from(const FitDampingArgs& a, const std::optional<Materi
   m.poisson_ratio = need(poisson, "--poisson", "Poisson ratio");
   m.density_kg_m3 = need(density, "--density", "density [kg/m^3]");
   require_positive("--youngs", m.youngs_modulus_pa, "Pa");
-  require_poisson("--poisson", m.poisson_ratio);
+  require_poisson_ratio("--poisson", m.poisson_ratio);
   require_positive("--density", m.density_kg_m3, "kg/m^3");
   return m;
 }

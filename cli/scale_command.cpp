@@ -66,7 +66,7 @@ Scene scene_from_flags(const ScaleArgs& a) {
     s.particles.youngs_modulus_pa = *a.youngs;
   }
   if (a.poisson) {
-    require_poisson("--poisson", *a.poisson);
+    require_poisson_ratio("--poisson", *a.poisson);
     s.particles.poisson_ratio = *a.poisson;
   }
   if (a.density) {

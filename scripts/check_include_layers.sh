@@ -17,7 +17,7 @@ layer() {  # rank, module names (file names without directory and extension)
   shift
   for m in "$@"; do rank[$m]=$r; done
 }
-layer 10 error numeric_format file_output input_file terminal_text \
+layer 10 error numeric_format file_output input_file terminal_text validation \
          json_checked json_values csv signal_cleanup sqlite_handles sundials_handles \
          udunits_handles small_vector_ops name_key
 layer 20 contact collision creep_manifold collision_reference master_curve master_curve_layout \

@@ -29,6 +29,7 @@ add_library(grainscale_material_rows OBJECT
   material_table.cpp
   lab_data.cpp
   terminal_text.cpp
+  validation.cpp
 )
 set_target_properties(grainscale_material_rows PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(grainscale_material_rows

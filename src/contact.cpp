@@ -6,19 +6,13 @@
 
 #include "grainscale/error.hpp"
 #include "grainscale/numeric_format.hpp"
+#include "grainscale/validation.hpp"
 
 namespace grainscale {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kPi = 3.14159265358979323846;
-
-void require_positive_finite(const std::string& field, double value, const char* unit) {
-  if (!(std::isfinite(value) && value > 0.0)) {
-    throw InputError(field + " = " + format_number(value) + " " + unit +
-                     " is out of range: must be a finite number > 0");
-  }
-}
 
 // A derived quantity that left double range (overflow to inf, underflow to 0, or NaN) means the
 // inputs together are outside what the model can represent; say which inputs and which quantity.
@@ -40,16 +34,10 @@ double compliance(const ElasticMaterial& m) {
 }  // namespace
 
 void ElasticMaterial::validate(const std::string& field_prefix) const {
-  require_positive_finite(field_prefix + "youngs_modulus", youngs_modulus_pa, "Pa");
-  if (!(std::isfinite(poisson_ratio) && poisson_ratio > -1.0 && poisson_ratio < 0.5)) {
-    throw InputError(field_prefix + "poisson_ratio = " + format_number(poisson_ratio) +
-                     " is out of range: must lie in (-1, 0.5)");
-  }
-  require_positive_finite(field_prefix + "density", density_kg_m3, "kg/m^3");
-  if (damping_s && !(std::isfinite(*damping_s) && *damping_s >= 0.0)) {
-    throw InputError(field_prefix + "damping = " + format_number(*damping_s) +
-                     " s is out of range: must be a finite number >= 0");
-  }
+  require_positive(field_prefix + "youngs_modulus", youngs_modulus_pa, "Pa");
+  require_poisson_ratio(field_prefix + "poisson_ratio", poisson_ratio);
+  require_positive(field_prefix + "density", density_kg_m3, "kg/m^3");
+  if (damping_s) require_non_negative(field_prefix + "damping", *damping_s, "s");
 }
 
 double elastic_constant_m2_s2(const ElasticMaterial& m) {
@@ -57,27 +45,23 @@ double elastic_constant_m2_s2(const ElasticMaterial& m) {
 }
 
 double damping_from_viscosity_s(double eta1, double eta2, double Y, double nu) {
-  if (!(std::isfinite(eta1) && eta1 >= 0.0)) {
-    throw InputError("eta1 = " + format_number(eta1) + " Pa s is out of range: must be >= 0");
-  }
-  if (!(std::isfinite(eta2) && eta2 >= 0.0)) {
-    throw InputError("eta2 = " + format_number(eta2) + " Pa s is out of range: must be >= 0");
-  }
+  require(std::isfinite(eta1) && eta1 >= 0.0, "eta1", eta1, "must be >= 0", "Pa s");
+  require(std::isfinite(eta2) && eta2 >= 0.0, "eta2", eta2, "must be >= 0", "Pa s");
   if (!(eta1 > 0.0 || eta2 > 0.0)) {
     throw InputError("eta1 and eta2 are both 0: at least one viscous constant must be > 0");
   }
-  require_positive_finite("youngs_modulus", Y, "Pa");
+  require_positive("youngs_modulus", Y, "Pa");
   if (!(std::isfinite(nu) && nu > 0.0 && nu < 0.5)) {
     // nu = 0 makes Eq. 4 singular (division by nu^2); nu < 0 is outside its derivation.
-    throw InputError("poisson_ratio = " + format_number(nu) +
-                     " is out of range for Eq. 4: must lie in (0, 0.5)");
+    throw InputError("poisson_ratio = " + format_number(nu) + " is out of range for Eq. 4: must lie in (0, 0.5)",
+                     "poisson_ratio");
   }
   const double shear_bulk = (3.0 * eta2 - eta1) * (3.0 * eta2 - eta1) / (3.0 * eta2 + 2.0 * eta1);
   return shear_bulk / 3.0 * (1.0 - nu * nu) * (1.0 - 2.0 * nu) / (Y * nu * nu);  // Eq. 4
 }
 
 Body Body::sphere(const ElasticMaterial& material, double radius_m) {
-  require_positive_finite("radius", radius_m, "m");
+  require_positive("radius", radius_m, "m");
   Body b;
   b.material = material;
   b.radius_m = radius_m;
@@ -117,8 +101,8 @@ ContactPair make_contact(const Body& a, const Body& b, std::optional<double> pai
   if (a.is_wall() && b.is_wall()) throw InputError("both bodies are walls: at most one may be");
   const Body& sphere = a.is_wall() ? b : a;
   const Body& other = a.is_wall() ? a : b;
-  require_positive_finite(a.is_wall() ? "radius2" : "radius", sphere.radius_m, "m");
-  if (!other.is_wall()) require_positive_finite("radius2", other.radius_m, "m");
+  require_positive(a.is_wall() ? "radius2" : "radius", sphere.radius_m, "m");
+  if (!other.is_wall()) require_positive("radius2", other.radius_m, "m");
 
   ContactPair p;
   if (other.is_wall()) {
@@ -143,10 +127,7 @@ ContactPair make_contact(const Body& a, const Body& b, std::optional<double> pai
   require_representable(p.kappa_n_m1_5 / p.effective_mass_kg, "kappa / m_eff", inputs);
 
   if (pair_damping_s) {
-    if (!(std::isfinite(*pair_damping_s) && *pair_damping_s >= 0.0)) {
-      throw InputError("pair damping = " + format_number(*pair_damping_s) +
-                       " s is out of range: must be a finite number >= 0");
-    }
+    require_non_negative("pair damping", *pair_damping_s, "s");
     p.damping_s = pair_damping_s;
     p.damping_rule = PairDamping::given;
   } else if (a.material.damping_s && b.material.damping_s) {
@@ -169,7 +150,7 @@ double beta_of(double damping_s, double kappa_over_mass, double g) {
 }
 
 CollisionScales collision_scales(const ContactPair& p, double g) {
-  require_positive_finite("speed", g, "m/s");
+  require_positive("speed", g, "m/s");
   if (!p.damping_s) {
     throw InputError("damping is unknown for this pair: give --damping (A in s, 0 for elastic)");
   }

@@ -22,6 +22,7 @@
 #include "grainscale/error.hpp"
 #include "grainscale/numeric_format.hpp"
 #include "grainscale/file_output.hpp"
+#include "grainscale/validation.hpp"
 #include "signal_cleanup.hpp"
 
 namespace grainscale {
@@ -30,10 +31,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 std::string num(double v) { return format_number(v); }
-
-void require(bool ok, const std::string& field, double value, const std::string& range) {
-  if (!ok) throw InputError(field + " = " + num(value) + " is out of range: " + range);
-}
 
 // splitmix64: a portable generator, so a seed gives the same deck on every platform
 // (std::uniform_real_distribution is implementation-defined).

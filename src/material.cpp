@@ -10,25 +10,10 @@
 #include "grainscale/material.hpp"
 #include "name_key.hpp"
 #include "grainscale/numeric_format.hpp"
+#include "grainscale/validation.hpp"
 
 namespace grainscale {
 namespace {
-
-std::string with_unit(double value, const char* unit) {
-  return format_number(value) + (*unit ? " " : "") + unit;
-}
-
-void require_positive(const std::string& ctx, const char* field, double value, const char* unit) {
-  if (!(std::isfinite(value) && value > 0.0)) {
-    throw InputError(ctx + field + " = " + with_unit(value, unit) + " is out of range: must be a finite number > 0");
-  }
-}
-
-void require_non_negative(const std::string& ctx, const char* field, double value, const char* unit) {
-  if (!(std::isfinite(value) && value >= 0.0)) {
-    throw InputError(ctx + field + " = " + with_unit(value, unit) + " is out of range: must be a finite number >= 0");
-  }
-}
 
 bool blank(const std::string& s) {
   return std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isspace(c) != 0; });
@@ -141,22 +126,20 @@ void Material::validate(const std::string& ctx) const {
     for (const auto& c : cats) allowed += (allowed.empty() ? "" : ", ") + c;
     throw InputError(ctx + "category = '" + category + "' is not allowed: must be one of " + allowed);
   }
-  require_positive(ctx, "youngs_modulus_pa", youngs_modulus_pa, "Pa");
-  if (poisson_ratio && !(std::isfinite(*poisson_ratio) && *poisson_ratio > -1.0 && *poisson_ratio < 0.5)) {
-    throw InputError(ctx + "poisson_ratio = " + format_number(*poisson_ratio) +
-                     " is out of range: must lie in (-1, 0.5), or be empty when unknown");
+  require_positive("youngs_modulus_pa", youngs_modulus_pa, "Pa", ctx);
+  if (poisson_ratio) {
+    require(std::isfinite(*poisson_ratio) && *poisson_ratio > -1.0 && *poisson_ratio < 0.5, "poisson_ratio",
+            *poisson_ratio, "must lie in (-1, 0.5), or be empty when unknown", "", ctx);
   }
-  require_positive(ctx, "density_kg_m3", density_kg_m3, "kg/m^3");
-  if (damping_s) require_non_negative(ctx, "damping_s", *damping_s, "s");
-  if (friction) require_non_negative(ctx, "friction", *friction, "");
-  if (surface_energy_j_m2) require_non_negative(ctx, "surface_energy_j_m2", *surface_energy_j_m2, "J/m^2");
+  require_positive("density_kg_m3", density_kg_m3, "kg/m^3", ctx);
+  if (damping_s) require_non_negative("damping_s", *damping_s, "s", ctx);
+  if (friction) require_non_negative("friction", *friction, "", ctx);
+  if (surface_energy_j_m2) require_non_negative("surface_energy_j_m2", *surface_energy_j_m2, "J/m^2", ctx);
   if (restitution) {
     const double e = restitution->value;
-    if (!(std::isfinite(e) && e > 0.0 && e <= 1.0)) {
-      throw InputError(ctx + "restitution = " + format_number(e) + " is out of range: must lie in (0, 1]");
-    }
-    if (restitution->speed_m_s) require_positive(ctx, "restitution_speed_m_s", *restitution->speed_m_s, "m/s");
-    if (restitution->radius_m) require_positive(ctx, "restitution_radius_m", *restitution->radius_m, "m");
+    require(std::isfinite(e) && e > 0.0 && e <= 1.0, "restitution", e, "must lie in (0, 1]", "", ctx);
+    if (restitution->speed_m_s) require_positive("restitution_speed_m_s", *restitution->speed_m_s, "m/s", ctx);
+    if (restitution->radius_m) require_positive("restitution_radius_m", *restitution->radius_m, "m", ctx);
   }
   require_source(ctx, damping_s.has_value(), "damping_s", damping_source, "damping_source");
   require_source(ctx, friction.has_value(), "friction", friction_source, "friction_source");
@@ -164,7 +147,7 @@ void Material::validate(const std::string& ctx) const {
                  "surface_energy_source");
   require_source(ctx, restitution.has_value(), "restitution", restitution_source, "restitution_source");
   if (damping_uncertainty_s) {
-    require_positive(ctx, "damping_uncertainty_s", *damping_uncertainty_s, "s");
+    require_positive("damping_uncertainty_s", *damping_uncertainty_s, "s", ctx);
     if (!damping_s) throw InputError(ctx + "damping_uncertainty_s is set but damping_s is empty");
   }
   if (!damping_flag.empty() && damping_flag != "single_point" && damping_flag != "inconsistent") {
@@ -172,15 +155,15 @@ void Material::validate(const std::string& ctx) const {
                      "' is not allowed: must be empty, single_point or inconsistent");
   }
   if (!damping_flag.empty() && !damping_s) throw InputError(ctx + "damping_flag is set but damping_s is empty");
-  if (yield_strength_pa) require_positive(ctx, "yield_strength_pa", *yield_strength_pa, "Pa");
+  if (yield_strength_pa) require_positive("yield_strength_pa", *yield_strength_pa, "Pa", ctx);
   require_source(ctx, yield_strength_pa.has_value(), "yield_strength_pa", yield_strength_source,
                  "yield_strength_source");
   if (yield_strength_uncertainty_pa) {
-    require_positive(ctx, "yield_strength_uncertainty_pa", *yield_strength_uncertainty_pa, "Pa");
+    require_positive("yield_strength_uncertainty_pa", *yield_strength_uncertainty_pa, "Pa", ctx);
     if (!yield_strength_pa) throw InputError(ctx + "yield_strength_uncertainty_pa is set but yield_strength_pa is empty");
   }
   if (surface_energy_uncertainty_j_m2) {
-    require_positive(ctx, "surface_energy_uncertainty_j_m2", *surface_energy_uncertainty_j_m2, "J/m^2");
+    require_positive("surface_energy_uncertainty_j_m2", *surface_energy_uncertainty_j_m2, "J/m^2", ctx);
     if (!surface_energy_j_m2) {
       throw InputError(ctx + "surface_energy_uncertainty_j_m2 is set but surface_energy_j_m2 is empty");
     }

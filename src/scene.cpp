@@ -14,6 +14,7 @@
 #include "grainscale/input_file.hpp"
 #include "grainscale/material.hpp"
 #include "grainscale/units.hpp"
+#include "grainscale/validation.hpp"
 #include "grainscale/numeric_format.hpp"
 #include "json_checked.hpp"
 
@@ -63,24 +64,15 @@ const std::vector<MaterialParameter>& material_parameters() {
 }
 
 // "/a/b: message", or "/a/b = value ..." when the message starts with the value.
+// field() is the pointer.
 [[noreturn]] void fail_at(const std::string& pointer, const std::string& message) {
-  throw InputError(pointer + (message.rfind("= ", 0) == 0 ? " " : ": ") + message);
-}
-
-void require_positive_at(const std::string& pointer, double value, const char* unit) {
-  if (!(std::isfinite(value) && value > 0.0)) {
-    fail_at(pointer, "= " + format_number(value) + (*unit ? " " : "") + unit +
-                         " is out of range: must be a finite number > 0");
-  }
+  throw InputError(pointer + (message.rfind("= ", 0) == 0 ? " " : ": ") + message, pointer);
 }
 
 void validate_material(const SceneMaterial& m, const std::string& pointer, const Scene& scene) {
-  require_positive_at(pointer + "/youngs_modulus", m.youngs_modulus_pa, "Pa");
-  if (!(std::isfinite(m.poisson_ratio) && m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5)) {
-    fail_at(pointer + "/poisson_ratio", "= " + format_number(m.poisson_ratio) +
-                                            " is out of range: must lie in (-1, 0.5)");
-  }
-  require_positive_at(pointer + "/density", m.density_kg_m3, "kg/m^3");
+  require_positive(pointer + "/youngs_modulus", m.youngs_modulus_pa, "Pa");
+  require_poisson_ratio(pointer + "/poisson_ratio", m.poisson_ratio);
+  require_positive(pointer + "/density", m.density_kg_m3, "kg/m^3");
   for (const MaterialParameter& p : material_parameters()) {
     const std::optional<double>& value = m.*(p.field);
     if (scene.has(p.effect)) {
@@ -90,17 +82,10 @@ void validate_material(const SceneMaterial& m, const std::string& pointer, const
                              "); give it inline, e.g. {\"name\": \"" + m.name + "\", \"" + p.key +
                              "\": " + p.example + "}");
       }
-      require_positive_at(pointer + "/" + p.key, *value, "");
-    } else if (value && !(std::isfinite(*value) && *value >= 0.0)) {
-      fail_at(pointer + "/" + p.key,
-              "= " + format_number(*value) + " is out of range: must be a finite number >= 0");
+      require_positive(pointer + "/" + p.key, *value, "");
+    } else if (value) {
+      require_non_negative(pointer + "/" + p.key, *value);
     }
-  }
-}
-
-void require_in(const std::string& pointer, double value, double lo, double hi, const std::string& range) {
-  if (!(std::isfinite(value) && value >= lo && value <= hi)) {
-    fail_at(pointer, "= " + format_number(value) + " is out of range: must lie in " + range);
   }
 }
 
@@ -118,28 +103,28 @@ void validate_simulation(const Scene& scene) {
   }
   require_in(p + "/particle_count", s.particle_count, 1, 1e7, "[1, 1e7]");
   require_in(p + "/radius_spread", s.radius_spread, 0.0, 0.5, "[0, 0.5]");
-  if (s.base == SimulationBase::rough) require_positive_at(p + "/base_radius", s.base_radius_m, "m");
-  require_positive_at(p + "/periodic_length", s.periodic_length_m, "m");
-  require_positive_at(p + "/box_height", s.box_height_m, "m");
-  require_positive_at(p + "/duration", s.duration_s, "s");
+  if (s.base == SimulationBase::rough) require_positive(p + "/base_radius", s.base_radius_m, "m");
+  require_positive(p + "/periodic_length", s.periodic_length_m, "m");
+  require_positive(p + "/box_height", s.box_height_m, "m");
+  require_positive(p + "/duration", s.duration_s, "s");
   if (!(std::isfinite(s.averaging_from_s) && s.averaging_from_s >= 0.0 && s.averaging_from_s < s.duration_s)) {
     fail_at(p + "/averaging/from", "= " + format_number(s.averaging_from_s) +
                                        " s is out of range: must lie in [0, duration = " +
                                        format_number(s.duration_s) + " s)");
   }
-  require_positive_at(p + "/averaging/block", s.block_s, "s");
+  require_positive(p + "/averaging/block", s.block_s, "s");
   if (!(std::isfinite(s.sample_s) && s.sample_s > 0.0 && s.sample_s <= s.block_s)) {
     fail_at(p + "/averaging/sample", "= " + format_number(s.sample_s) + " s is out of range: must lie in (0, block = " +
                                          format_number(s.block_s) + " s]");
   }
-  require_positive_at(p + "/profile/bin", s.profile_bin_m, "m");
+  require_positive(p + "/profile/bin", s.profile_bin_m, "m");
   if (!(std::isfinite(s.profile_top_m) && s.profile_top_m > s.profile_bin_m)) {
     fail_at(p + "/profile/top", "= " + format_number(s.profile_top_m) + " m is out of range: must exceed bin = " +
                                     format_number(s.profile_bin_m) + " m");
   }
   require_in(p + "/size_classes", s.size_classes, 1, 64, "[1, 64]");
   require_in(p + "/steps_per_collision", s.steps_per_collision, 5.0, 1e7, "[5, 1e7]");
-  require_positive_at(p + "/reference_impact_speed", s.reference_impact_speed_m_s, "m/s");
+  require_positive(p + "/reference_impact_speed", s.reference_impact_speed_m_s, "m/s");
 }
 
 }  // namespace
@@ -173,7 +158,7 @@ void Scene::validate() const {
   }
   if (has(Effect::gravity)) {
     if (!gravity_m_s2) fail_at("/gravity", "is required by the effect gravity: {\"acceleration\": \"9.81 m/s^2\"}");
-    require_positive_at("/gravity/acceleration", *gravity_m_s2, "m/s^2");
+    require_positive("/gravity/acceleration", *gravity_m_s2, "m/s^2");
   } else if (gravity_m_s2) {
     fail_at("/gravity", "is given but the effect gravity is not listed in /effects: list it or remove the block");
   }
@@ -199,18 +184,18 @@ void Scene::validate() const {
     if (!buoyancy && fluid->density_kg_m3) {
       fail_at("/fluid/density", "is given but the effect buoyancy is not listed in /effects");
     }
-    if (fluid->viscosity_pa_s) require_positive_at("/fluid/viscosity", *fluid->viscosity_pa_s, "Pa s");
-    if (fluid->density_kg_m3) require_positive_at("/fluid/density", *fluid->density_kg_m3, "kg/m^3");
+    if (fluid->viscosity_pa_s) require_positive("/fluid/viscosity", *fluid->viscosity_pa_s, "Pa s");
+    if (fluid->density_kg_m3) require_positive("/fluid/density", *fluid->density_kg_m3, "kg/m^3");
   }
 
-  if (particle_radius_m) require_positive_at("/particles/radius", *particle_radius_m, "m");
-  for (const NamedLength& l : lengths) require_positive_at("/lengths/" + l.name, l.value_m, "m");
+  if (particle_radius_m) require_positive("/particles/radius", *particle_radius_m, "m");
+  for (const NamedLength& l : lengths) require_positive("/lengths/" + l.name, l.value_m, "m");
   if (impact_speeds) {
     if (!has(Effect::hertz)) {
       fail_at("/impact_speeds", "is given but no contact effect (hertz) is listed in /effects");
     }
-    require_positive_at("/impact_speeds/min", impact_speeds->min_m_s, "m/s");
-    require_positive_at("/impact_speeds/max", impact_speeds->max_m_s, "m/s");
+    require_positive("/impact_speeds/min", impact_speeds->min_m_s, "m/s");
+    require_positive("/impact_speeds/max", impact_speeds->max_m_s, "m/s");
     if (impact_speeds->max_m_s < impact_speeds->min_m_s) {
       fail_at("/impact_speeds/max", "= " + format_number(impact_speeds->max_m_s) +
                                         " m/s is below /impact_speeds/min = " +
@@ -218,22 +203,22 @@ void Scene::validate() const {
     }
   }
   for (std::size_t i = 0; i < observation_times_s.size(); ++i) {
-    require_positive_at("/observation_times/" + std::to_string(i), observation_times_s[i], "s");
+    require_positive("/observation_times/" + std::to_string(i), observation_times_s[i], "s");
   }
 
   if (lab.alpha) {
-    require_positive_at("/lab/alpha", *lab.alpha, "");
+    require_positive("/lab/alpha", *lab.alpha, "");
     if (lab.max_length_m || lab.min_particle_radius_m || lab.max_particle_radius_m) {
       fail_at("/lab/alpha", "cannot be combined with the bounds max_length, min_particle_radius, "
                             "max_particle_radius: give either a fixed alpha or bounds");
     }
   }
-  if (lab.max_length_m) require_positive_at("/lab/max_length", *lab.max_length_m, "m");
+  if (lab.max_length_m) require_positive("/lab/max_length", *lab.max_length_m, "m");
   if (lab.min_particle_radius_m) {
-    require_positive_at("/lab/min_particle_radius", *lab.min_particle_radius_m, "m");
+    require_positive("/lab/min_particle_radius", *lab.min_particle_radius_m, "m");
   }
   if (lab.max_particle_radius_m) {
-    require_positive_at("/lab/max_particle_radius", *lab.max_particle_radius_m, "m");
+    require_positive("/lab/max_particle_radius", *lab.max_particle_radius_m, "m");
   }
   if (lab.min_particle_radius_m && lab.max_particle_radius_m &&
       *lab.max_particle_radius_m < *lab.min_particle_radius_m) {
@@ -269,7 +254,7 @@ void Scene::validate() const {
       fail_at("/lab/time_factor", "cannot be given with the effect gravity: gravity fixes it, "
                                   "lambda = sqrt(alpha / n)");
     }
-    require_positive_at("/lab/time_factor", *lab.time_factor, "");
+    require_positive("/lab/time_factor", *lab.time_factor, "");
   }
 }
 
@@ -775,7 +760,7 @@ Scene parse_scene(const std::string& text, const MaterialResolver& resolver, con
     }
     return Reader(resolver).read(doc);
   } catch (const InputError& e) {
-    throw InputError(prefix + e.what());
+    throw InputError(prefix + e.what(), e.field());
   } catch (const json::exception& e) {
     // Type errors the reader did not anticipate still name the document; never a crash.
     throw InputError(prefix + "invalid scene: " + e.what());

@@ -114,3 +114,5 @@ add_dependencies(test_fit_damping_cli grainscale_cli)
 
 # The include graph points only down the layers (scripts/check_include_layers.sh, issue 14).
 add_test(NAME include_layers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_include_layers.sh ${PROJECT_SOURCE_DIR})
+# The one range check and InputError::field() (include/grainscale/validation.hpp).
+grainscale_add_test(validation)

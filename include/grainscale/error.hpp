@@ -8,6 +8,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace grainscale {
 
@@ -18,10 +19,18 @@ class Error : public std::runtime_error {
 };
 
 /// Bad input: a value out of range, a malformed file, an unknown key. The message names the
-/// field (flag, JSON pointer, CSV row/column), the value, and what is allowed.
+/// field (flag, JSON pointer, CSV row/column), the value, and what is allowed. field() is that
+/// field when the thrower knows it (a JSON pointer such as "/lab/particle_count", an option such
+/// as "rel_tol"; grainscale/validation.hpp sets it), else empty: the CLI maps it to its flag.
 class InputError : public Error {
  public:
-  using Error::Error;
+  explicit InputError(const std::string& message, std::string field = "")
+      : Error(message), field_(std::move(field)) {}
+  explicit InputError(const char* message) : Error(message) {}
+  const std::string& field() const { return field_; }
+
+ private:
+  std::string field_;
 };
 
 /// A database could not be opened, read or written (the message carries SQLite's error text).
