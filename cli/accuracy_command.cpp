@@ -271,16 +271,7 @@ void run_accuracy(const AccuracyArgs& a) {
   o.criterion = end_criterion_from(a.criterion);
   o.timing_budget_s = a.timing_budget_s;
   o.reference_table_csv = a.reference_table;
-  try {
-    o.validate();
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    if (what.rfind("beta", 0) == 0) throw InputError("--" + what);
-    if (what.rfind("rel_tol", 0) == 0) throw InputError("--rel-tols: " + what);
-    if (what.rfind("verlet", 0) == 0) throw InputError("--verlet-steps: " + what);
-    if (what.rfind("timing_budget_s", 0) == 0) throw InputError("--timing-budget" + what.substr(15));
-    throw;
-  }
+  naming_flags("accuracy", [&] { o.validate(); });
   const WorkPrecisionStudy study =
       run_work_precision(o, [](const std::string& line) { std::cerr << "accuracy: " << line << std::endl; });
   if (!a.svg.empty()) {

@@ -16,6 +16,47 @@
 
 namespace grainscale::cli {
 
+namespace {
+
+// A field's flag. With `prefix`, the flag goes before the library's message ("--rel-tols: rel_tol
+// = ..."): the flag takes a list and the message names one element. Otherwise it replaces the
+// field at the start ("rel_tol = 0 ..." -> "--rel-tol = 0 ...").
+struct FlagOfField {
+  const char* verb;  ///< "" for every verb
+  const char* field;
+  const char* flag;
+  bool prefix = false;
+};
+
+const FlagOfField kFlagOfField[] = {
+    {"", "busy_timeout_ms", "--busy-timeout-ms"},
+    {"", "user_db_path", "--db"},
+    {"collide", "rel_tol", "--rel-tol"},
+    {"collide", "max_steps", "--max-steps"},
+    {"accuracy", "betas", "--betas"},
+    {"accuracy", "beta", "--beta"},
+    {"accuracy", "rel_tol", "--rel-tols", true},
+    {"accuracy", "verlet_steps", "--verlet-steps", true},
+    {"accuracy", "timing_budget_s", "--timing-budget"},
+    {"materials list", "category", "--category"},
+    {"materials list", "youngs_modulus_pa", "--youngs-min/--youngs-max"},
+    {"materials list", "density_kg_m3", "--density-min/--density-max"},
+    {"simulate", "ranks", "--ranks"},
+};
+
+}  // namespace
+
+void rethrow_naming_flag(const InputError& e, const std::string& verb) {
+  const std::string& field = e.field();
+  for (const FlagOfField& row : kFlagOfField) {
+    if (field != row.field || (*row.verb && verb != row.verb)) continue;
+    const std::string what = e.what();
+    if (!row.prefix && what.rfind(field, 0) == 0) throw InputError(row.flag + what.substr(field.size()), row.flag);
+    throw InputError(std::string(row.flag) + ": " + what, row.flag);
+  }
+  throw e;
+}
+
 nlohmann::json json_or_null(std::optional<double> value) {
   if (!value || !std::isfinite(*value)) return nullptr;
   return *value;
@@ -55,14 +96,7 @@ MaterialDatabaseOptions material_db_options(const MaterialDbFlags& flags) {
   options.user_db_path = default_user_db_path(flags.db);
   options.create_parent_directories = is_default_user_db_location(flags.db);
   options.busy_timeout_ms = flags.busy_timeout_ms;
-  try {
-    options.validate();
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    if (what.rfind("busy_timeout_ms", 0) == 0) throw InputError("--busy-timeout-ms" + what.substr(15));
-    if (what.rfind("user_db_path", 0) == 0) throw InputError("--db" + what.substr(12));
-    throw;
-  }
+  naming_flags("materials", [&] { options.validate(); });
   return options;
 }
 

@@ -7,12 +7,27 @@
 #include <optional>
 #include <string>
 
+#include "grainscale/error.hpp"
 #include "grainscale/master_curve.hpp"
 #include "grainscale/material_database.hpp"
 #include "grainscale/scene.hpp"
 #include "grainscale/validation.hpp"  // require_positive("--flag", ...): the one range check
 
 namespace grainscale::cli {
+
+/// The one table from the fields of library errors (InputError::field()) to the flags that set
+/// them: rethrows `e` with the flag of its field for `verb` ("collide", "materials list", ...), or
+/// unchanged when the table has none. Library messages name fields, never flags.
+[[noreturn]] void rethrow_naming_flag(const InputError& e, const std::string& verb);
+/// Runs `f` (typically an options struct's validate()) with rethrow_naming_flag() on InputError.
+template <typename F>
+decltype(auto) naming_flags(const std::string& verb, F&& f) {
+  try {
+    return f();
+  } catch (const InputError& e) {
+    rethrow_naming_flag(e, verb);
+  }
+}
 
 /// Number as JSON, or null when empty.
 nlohmann::json json_or_null(std::optional<double> value);

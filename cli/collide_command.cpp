@@ -179,15 +179,7 @@ void run_collide(const CollideArgs& a) {
   options.rel_tol = a.rel_tol;
   options.max_steps = a.max_steps;
   options.method = method_of(a.method);
-  try {
-    options.validate();
-  } catch (const InputError& e) {
-    // Name the flag, not the struct field.
-    const std::string what = e.what();
-    if (what.rfind("rel_tol", 0) == 0) throw InputError("--rel-tol" + what.substr(7));
-    if (what.rfind("max_steps", 0) == 0) throw InputError("--max-steps" + what.substr(9));
-    throw;
-  }
+  naming_flags("collide", [&] { options.validate(); });
 
   CollisionRequest request;
   request.options = options;

@@ -96,15 +96,7 @@ void run_list(const MaterialsArgs& a) {
   filter.origin = origin_of(a.list.origin);
   filter.youngs_modulus_pa = {a.list.youngs_min, a.list.youngs_max};
   filter.density_kg_m3 = {a.list.density_min, a.list.density_max};
-  try {
-    filter.validate();
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    if (what.rfind("category", 0) == 0) throw InputError("--category" + what.substr(8));
-    if (what.rfind("youngs_modulus_pa", 0) == 0) throw InputError("--youngs-min/--youngs-max" + what.substr(17));
-    if (what.rfind("density_kg_m3", 0) == 0) throw InputError("--density-min/--density-max" + what.substr(13));
-    throw;
-  }
+  naming_flags("materials list", [&] { filter.validate(); });
   const std::vector<Material> ms = db.list(filter);
   if (a.list.json) {
     std::cout << materials_to_json(ms) << '\n';

@@ -382,9 +382,11 @@ void run_simulate(const SimulateArgs& a) {
   if (a.seeds < 1 || a.seeds > 64) {
     throw InputError("--seeds = " + std::to_string(a.seeds) + " is out of range: must lie in [1, 64]");
   }
-  if (a.ranks < 1 || a.ranks > 4096) {
-    throw InputError("--ranks = " + std::to_string(a.ranks) + " is out of range: must lie in [1, 4096]");
-  }
+  naming_flags("simulate", [&] {
+    LammpsRunner runner;
+    runner.ranks = a.ranks;
+    runner.validate();
+  });
   const std::string name = scene.name.empty() ? "scene" : scene.name;
   std::vector<Case> cases =
       cases_of(a, a.alphas.empty() && a.cases.empty() ? scene_alpha(scene, a.scene) : 1.0);

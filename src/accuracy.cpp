@@ -173,24 +173,26 @@ std::string describe(const WorkPrecisionPoint& p) {
 }  // namespace
 
 void WorkPrecisionOptions::validate() const {
-  if (betas.empty()) throw InputError("betas is empty: give at least one beta");
+  if (betas.empty()) throw InputError("betas is empty: give at least one beta", "betas");
   for (double b : betas) {
     if (!(std::isfinite(b) && b >= 0.0 && b <= 1e3)) {
-      throw InputError("beta = " + format_number(b) + " is out of range: must lie in [0, 1e3]");
+      throw InputError("beta = " + format_number(b) + " is out of range: must lie in [0, 1e3]", "beta");
     }
   }
   for (double t : rel_tols) {
     if (!(t >= 1e-13 && t <= 1e-2)) {
-      throw InputError("rel_tol = " + format_number(t) + " is out of range: must lie in [1e-13, 1e-2]");
+      throw InputError("rel_tol = " + format_number(t) + " is out of range: must lie in [1e-13, 1e-2]", "rel_tol");
     }
   }
   for (long n : verlet_steps) {
     if (n < 2 || n > 1'000'000) {
-      throw InputError("verlet steps = " + std::to_string(n) + " is out of range: must lie in [2, 1e6]");
+      throw InputError("verlet steps = " + std::to_string(n) + " is out of range: must lie in [2, 1e6]",
+                       "verlet_steps");
     }
   }
   if (!(timing_budget_s >= 0.0 && timing_budget_s <= 10.0)) {
-    throw InputError("timing_budget_s = " + format_number(timing_budget_s) + " is out of range: must lie in [0, 10]");
+    throw InputError("timing_budget_s = " + format_number(timing_budget_s) + " is out of range: must lie in [0, 10]",
+                     "timing_budget_s");
   }
 }
 

@@ -223,7 +223,7 @@ const char* to_string(Termination t) {
 void CollisionOptions::validate() const {
   if (!(rel_tol > 1e-14 && rel_tol <= 1e-2)) {
     throw InputError("rel_tol = " + format_number(rel_tol) +
-                     " is out of range: must lie in (1e-14, 1e-2]");
+                     " is out of range: must lie in (1e-14, 1e-2]", "rel_tol");
   }
   if (!(abs_tol >= 0.0 && abs_tol <= 1e-2)) {
     throw InputError("abs_tol = " + format_number(abs_tol) +
@@ -241,7 +241,7 @@ void CollisionOptions::validate() const {
     throw InputError("erk_below_beta = " + format_number(erk_below_beta) + " is out of range: must be > 0");
   }
   if (max_steps < 10) {
-    throw InputError("max_steps = " + std::to_string(max_steps) + " is out of range: must be >= 10");
+    throw InputError("max_steps = " + std::to_string(max_steps) + " is out of range: must be >= 10", "max_steps");
   }
 }
 

@@ -780,8 +780,12 @@ std::string find_executable(const std::string& name) {
   return "";
 }
 
+void LammpsRunner::validate() const {
+  require_integer(ranks >= 1 && ranks <= 4096, "ranks", ranks, "must lie in [1, 4096]");
+}
+
 LammpsExecutables find_lammps_executables(const LammpsRunner& runner) {
-  if (runner.ranks < 1) throw InputError("--ranks = " + std::to_string(runner.ranks) + " is out of range: must be >= 1");
+  runner.validate();
   LammpsExecutables found;
   found.lmp = find_executable(runner.lmp);
   if (found.lmp.empty()) {

@@ -15,6 +15,7 @@
 #include "material_names.hpp"
 #include "material_table.hpp"
 #include "grainscale/numeric_format.hpp"
+#include "grainscale/validation.hpp"
 #include "shipped_materials.hpp"
 #include "sqlite_handles.hpp"
 
@@ -82,16 +83,16 @@ void MaterialFilter::validate() const {
     if (std::find(cats.begin(), cats.end(), *category) == cats.end()) {
       std::string allowed;
       for (const auto& c : cats) allowed += (allowed.empty() ? "" : ", ") + c;
-      throw InputError("category = '" + *category + "' is not allowed: must be one of " + allowed);
+      throw InputError("category = '" + *category + "' is not allowed: must be one of " + allowed, "category");
     }
   }
   auto check = [](const ValueRange& r, const char* field) {
     for (const auto& bound : {r.min, r.max}) {
-      if (bound && std::isnan(*bound)) throw InputError(std::string(field) + " range bound is not a number");
+      if (bound && std::isnan(*bound)) throw InputError(std::string(field) + " range bound is not a number", field);
     }
     if (r.min && r.max && *r.min > *r.max) {
       throw InputError(std::string(field) + " range is empty: min = " + format_number(*r.min) +
-                       " > max = " + format_number(*r.max));
+                       " > max = " + format_number(*r.max), field);
     }
   };
   check(youngs_modulus_pa, "youngs_modulus_pa");
@@ -101,12 +102,10 @@ void MaterialFilter::validate() const {
 }
 
 void MaterialDatabaseOptions::validate() const {
-  if (busy_timeout_ms < 0 || busy_timeout_ms > 600000) {
-    throw InputError("busy_timeout_ms = " + std::to_string(busy_timeout_ms) +
-                     " is out of range: must lie in [0, 600000] ms");
-  }
+  require_integer(busy_timeout_ms >= 0 && busy_timeout_ms <= 600000, "busy_timeout_ms", busy_timeout_ms,
+                  "must lie in [0, 600000] ms");
   if (user_db_path && user_db_path->empty()) {
-    throw InputError("user_db_path is empty: give a file path, or no user database at all");
+    throw InputError("user_db_path is empty: give a file path, or no user database at all", "user_db_path");
   }
 }
 

@@ -8,7 +8,10 @@
 #include <limits>
 #include <string>
 
+#include "grainscale/collision.hpp"
 #include "grainscale/error.hpp"
+#include "grainscale/lammps.hpp"
+#include "grainscale/material_database.hpp"
 #include "grainscale/resolver.hpp"
 #include "grainscale/scene.hpp"
 
@@ -74,4 +77,33 @@ TEST_CASE("a scene error carries the JSON pointer of its field through the file-
                   "radius": "1 cm"}, "lab": {"alpha": 0.5}})";
   const Caught d = caught([&] { parse_scene(density, shipped_material_resolver(), "test.json"); });
   CHECK(d.field.rfind("/particles/material", 0) == 0);
+}
+
+TEST_CASE("the library owns the bound of the LAMMPS ranks: [1, 4096], named as the field, not a flag") {
+  LammpsRunner runner;
+  runner.ranks = 4096;
+  CHECK_NOTHROW(runner.validate());
+  runner.ranks = 4097;
+  const Caught c = caught([&] { runner.validate(); });
+  CHECK(c.what == "ranks = 4097 is out of range: must lie in [1, 4096]");
+  CHECK(c.field == "ranks");
+  runner.ranks = 0;
+  CHECK(caught([&] { (void)find_lammps_executables(runner); }).field == "ranks");
+}
+
+TEST_CASE("options structs name their fields: collision, work-precision and database options") {
+  CollisionOptions o;
+  o.rel_tol = 1.0;
+  CHECK(caught([&] { o.validate(); }).field == "rel_tol");
+  o = CollisionOptions{};
+  o.max_steps = 3;
+  CHECK(caught([&] { o.validate(); }).field == "max_steps");
+  MaterialDatabaseOptions d;
+  d.busy_timeout_ms = -5;
+  const Caught b = caught([&] { d.validate(); });
+  CHECK(b.what == "busy_timeout_ms = -5 is out of range: must lie in [0, 600000] ms");
+  CHECK(b.field == "busy_timeout_ms");
+  MaterialFilter f;
+  f.density_kg_m3 = {2000.0, 1000.0};
+  CHECK(caught([&] { f.validate(); }).field == "density_kg_m3");
 }

@@ -211,6 +211,8 @@ struct LammpsRunner {
   std::string mpirun = "mpirun";
   /// Called with the completed fraction in [0, 1] as thermo lines arrive.
   std::function<void(double)> progress;
+  /// InputError with field() "ranks" unless ranks lies in [1, 4096].
+  void validate() const;
 };
 
 /// Path of an executable found on PATH (or the given path when it contains '/' and is
@@ -222,7 +224,8 @@ struct LammpsExecutables {
   std::string lmp;
   std::string mpirun;  ///< empty for ranks == 1
 };
-/// Error naming the executable and how to install it when one is missing; InputError for ranks < 1.
+/// Error naming the executable and how to install it when one is missing; InputError for ranks
+/// outside [1, 4096] (LammpsRunner::validate()).
 /// run_lammps calls it; `simulate` calls it before writing the first deck.
 LammpsExecutables find_lammps_executables(const LammpsRunner& runner);
 
