@@ -42,6 +42,8 @@ const FlagOfField kFlagOfField[] = {
     {"materials list", "youngs_modulus_pa", "--youngs-min/--youngs-max"},
     {"materials list", "density_kg_m3", "--density-min/--density-max"},
     {"simulate", "ranks", "--ranks"},
+    {"match", "category", "--category"},
+    {"plan", "category", "--category"},
 };
 
 }  // namespace

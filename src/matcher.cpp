@@ -996,8 +996,8 @@ MatchResult match_materials(const Scene& scene, const MaterialDatabase& db, cons
   }
   const bool original_passes = passes(scene.particles.name, original_category.value_or(""));
   if (pool.empty() && !original_passes) {
-    throw InputError(std::string(options.category ? "--category" : "/candidates") +
-                     ": the filter leaves no database material with a Poisson ratio");
+    const std::string field = options.category ? "category" : "/candidates";
+    throw InputError(field + ": the filter leaves no database material with a Poisson ratio", field);
   }
 
   UnknownCosts costs(rows);
