@@ -271,7 +271,7 @@ void run_accuracy(const AccuracyArgs& a) {
   o.criterion = end_criterion_from(a.criterion);
   o.timing_budget_s = a.timing_budget_s;
   o.reference_table_csv = a.reference_table;
-  naming_flags("accuracy", [&] { o.validate(); });
+  o.validate();
   const WorkPrecisionStudy study =
       run_work_precision(o, [](const std::string& line) { std::cerr << "accuracy: " << line << std::endl; });
   if (!a.svg.empty()) {

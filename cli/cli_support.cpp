@@ -1,5 +1,6 @@
 #include "cli_support.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -20,7 +21,8 @@ namespace {
 
 // A field's flag. With `prefix`, the flag goes before the library's message ("--rel-tols: rel_tol
 // = ..."): the flag takes a list and the message names one element. Otherwise it replaces the
-// field at the start ("rel_tol = 0 ..." -> "--rel-tol = 0 ...").
+// first mention of the field as a word ("rel_tol = 0 ..." -> "--rel-tol = 0 ..."), or goes before
+// the message when it does not mention it.
 struct FlagOfField {
   const char* verb;  ///< "" for every verb
   const char* field;
@@ -46,17 +48,30 @@ const FlagOfField kFlagOfField[] = {
     {"plan", "category", "--category"},
 };
 
+bool is_word_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_'; }
+
+// Where `word` first stands as a whole word in `text`, else npos.
+std::size_t find_word(const std::string& text, const std::string& word) {
+  for (std::size_t at = text.find(word); at != std::string::npos; at = text.find(word, at + 1)) {
+    const std::size_t end = at + word.size();
+    if ((at == 0 || !is_word_char(text[at - 1])) && (end == text.size() || !is_word_char(text[end]))) return at;
+  }
+  return std::string::npos;
+}
+
 }  // namespace
 
-void rethrow_naming_flag(const InputError& e, const std::string& verb) {
+std::string message_naming_flag(const InputError& e, const std::string& verb) {
+  const std::string what = e.what();
   const std::string& field = e.field();
+  if (field.empty()) return what;
   for (const FlagOfField& row : kFlagOfField) {
     if (field != row.field || (*row.verb && verb != row.verb)) continue;
-    const std::string what = e.what();
-    if (!row.prefix && what.rfind(field, 0) == 0) throw InputError(row.flag + what.substr(field.size()), row.flag);
-    throw InputError(std::string(row.flag) + ": " + what, row.flag);
+    const std::size_t at = row.prefix ? std::string::npos : find_word(what, field);
+    if (at == std::string::npos) return std::string(row.flag) + ": " + what;
+    return what.substr(0, at) + row.flag + what.substr(at + field.size());
   }
-  throw e;
+  return what;
 }
 
 nlohmann::json json_or_null(std::optional<double> value) {
@@ -98,7 +113,7 @@ MaterialDatabaseOptions material_db_options(const MaterialDbFlags& flags) {
   options.user_db_path = default_user_db_path(flags.db);
   options.create_parent_directories = is_default_user_db_location(flags.db);
   options.busy_timeout_ms = flags.busy_timeout_ms;
-  naming_flags("materials", [&] { options.validate(); });
+  options.validate();
   return options;
 }
 

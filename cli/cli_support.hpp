@@ -15,19 +15,11 @@
 
 namespace grainscale::cli {
 
-/// The one table from the fields of library errors (InputError::field()) to the flags that set
-/// them: rethrows `e` with the flag of its field for `verb` ("collide", "materials list", ...), or
-/// unchanged when the table has none. Library messages name fields, never flags.
-[[noreturn]] void rethrow_naming_flag(const InputError& e, const std::string& verb);
-/// Runs `f` (typically an options struct's validate()) with rethrow_naming_flag() on InputError.
-template <typename F>
-decltype(auto) naming_flags(const std::string& verb, F&& f) {
-  try {
-    return f();
-  } catch (const InputError& e) {
-    rethrow_naming_flag(e, verb);
-  }
-}
+/// The message of `e` as the CLI prints it (cli/main.cpp): the one table from the fields of
+/// library errors (InputError::field()) to the flags that set them puts the flag of its field
+/// for `verb` ("collide", "materials list", ...) where the message names the field; unchanged
+/// when the table has no row. Library messages name fields, never flags.
+std::string message_naming_flag(const InputError& e, const std::string& verb);
 
 /// Number as JSON, or null when empty.
 nlohmann::json json_or_null(std::optional<double> value);

@@ -179,7 +179,7 @@ void run_collide(const CollideArgs& a) {
   options.rel_tol = a.rel_tol;
   options.max_steps = a.max_steps;
   options.method = method_of(a.method);
-  naming_flags("collide", [&] { options.validate(); });
+  options.validate();
 
   CollisionRequest request;
   request.options = options;

@@ -12,6 +12,7 @@
 #include <new>
 #include <string>
 
+#include "cli_support.hpp"
 #include "commands.hpp"
 #include "grainscale/error.hpp"
 #include "grainscale/numeric_format.hpp"
@@ -64,6 +65,16 @@ void apply_strict_values(CLI::App& app) {
   for (CLI::App* sub : app.get_subcommands({})) apply_strict_values(*sub);
 }
 
+// The verb and its sub-verbs as parsed ("materials list"), for the flag table of cli_support.cpp.
+std::string verb_path(const CLI::App& app) {
+  std::string path;
+  for (const CLI::App* a = &app; !a->get_subcommands().empty();) {
+    a = a->get_subcommands().front();
+    path += (path.empty() ? "" : " ") + a->get_name();
+  }
+  return path;
+}
+
 std::string verb_of(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (argv[i][0] != '-') return argv[i];
@@ -113,7 +124,8 @@ int run(int argc, char** argv) {
     return 2;
   } catch (const grainscale::InputError& e) {
     // Messages quote names and values from files: escaped like every text output.
-    std::cerr << "grainscale: error: " << grainscale::escape_control_characters(e.what()) << '\n';
+    const std::string message = grainscale::cli::message_naming_flag(e, verb_path(app));
+    std::cerr << "grainscale: error: " << grainscale::escape_control_characters(message) << '\n';
     return 2;
   } catch (const grainscale::Error& e) {
     std::cerr << "grainscale: failed: " << grainscale::escape_control_characters(e.what()) << '\n';

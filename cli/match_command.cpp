@@ -71,7 +71,7 @@ void add_match_command(CLI::App& app) {
     options.uncertainty_samples = args->samples;
     options.uncertainty_seed = args->seed;
     options.tolerance = args->tolerance;
-    const MatchResult result = naming_flags("match", [&] { return match_materials(scene, *db, options); });
+    const MatchResult result = match_materials(scene, *db, options);
     std::cout << render_match(scene, result, static_cast<std::size_t>(args->top), args->json);
   });
 }

@@ -96,7 +96,7 @@ void run_list(const MaterialsArgs& a) {
   filter.origin = origin_of(a.list.origin);
   filter.youngs_modulus_pa = {a.list.youngs_min, a.list.youngs_max};
   filter.density_kg_m3 = {a.list.density_min, a.list.density_max};
-  naming_flags("materials list", [&] { filter.validate(); });
+  filter.validate();
   const std::vector<Material> ms = db.list(filter);
   if (a.list.json) {
     std::cout << materials_to_json(ms) << '\n';

@@ -71,7 +71,7 @@ void run_plan(const PlanArgs& a) {
   options.match.uncertainty_samples = a.samples;
   options.match.uncertainty_seed = a.seed;
   options.match.tolerance = a.tolerance;
-  const Plan plan = naming_flags("plan", [&] { return make_plan(scene, *db, options, default_scene); });
+  const Plan plan = make_plan(scene, *db, options, default_scene);
   const std::string text = render_plan(plan, *format);
   if (a.output) {
     write_file_atomically(*a.output, text);

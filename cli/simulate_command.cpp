@@ -382,11 +382,11 @@ void run_simulate(const SimulateArgs& a) {
   if (a.seeds < 1 || a.seeds > 64) {
     throw InputError("--seeds = " + std::to_string(a.seeds) + " is out of range: must lie in [1, 64]");
   }
-  naming_flags("simulate", [&] {
+  {
     LammpsRunner runner;
     runner.ranks = a.ranks;
-    runner.validate();
-  });
+    runner.validate();  // the library's bound; cli/main.cpp names --ranks
+  }
   const std::string name = scene.name.empty() ? "scene" : scene.name;
   std::vector<Case> cases =
       cases_of(a, a.alphas.empty() && a.cases.empty() ? scene_alpha(scene, a.scene) : 1.0);

@@ -152,7 +152,7 @@ double beta_of(double damping_s, double kappa_over_mass, double g) {
 CollisionScales collision_scales(const ContactPair& p, double g) {
   require_positive("speed", g, "m/s");
   if (!p.damping_s) {
-    throw InputError("damping is unknown for this pair: give --damping (A in s, 0 for elastic)");
+    throw InputError("damping is unknown for this pair: give the pair's damping A (in s, 0 for elastic)", "damping");
   }
   const double k_over_m = p.kappa_n_m1_5 / p.effective_mass_kg;
   CollisionScales s;

@@ -162,7 +162,7 @@ struct MaterialDatabase::Impl {
 
   void prepare_user_db_for_writing() {
     if (!options.user_db_path) {
-      throw InputError("no user database to write to: give --db PATH or set GRAINSCALE_DB");
+      throw InputError("no user database to write to: give user_db_path (a file) or set GRAINSCALE_DB", "user_db_path");
     }
     if (!user) {
       const fs::path parent = fs::path(*options.user_db_path).parent_path();

@@ -107,3 +107,25 @@ TEST_CASE("options structs name their fields: collision, work-precision and data
   f.density_kg_m3 = {2000.0, 1000.0};
   CHECK(caught([&] { f.validate(); }).field == "density_kg_m3");
 }
+
+TEST_CASE("library messages name the field, never a CLI flag: the CLI adds the flag (cli/cli_support.cpp)") {
+  MaterialDatabase shipped_only(MaterialDatabaseOptions{});
+  Material m;
+  m.name = "x";
+  m.category = "metal";
+  m.youngs_modulus_pa = 1e9;
+  m.poisson_ratio = 0.3;
+  m.density_kg_m3 = 1000.0;
+  m.source = "s";
+  const Caught w = caught([&] { shipped_only.add(m); });
+  CHECK(w.field == "user_db_path");
+  CHECK(w.what.find("--") == std::string::npos);
+  ElasticMaterial e;
+  e.youngs_modulus_pa = 2e11;
+  e.poisson_ratio = 0.3;
+  e.density_kg_m3 = 7800.0;  // no damping on either body
+  const ContactPair pair = make_contact(Body::sphere(e, 0.01), Body::sphere(e, 0.01));
+  const Caught d = caught([&] { (void)collision_scales(pair, 1.0); });
+  CHECK(d.field == "damping");
+  CHECK(d.what.find("--") == std::string::npos);
+}
