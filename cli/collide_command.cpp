@@ -64,11 +64,7 @@ ElasticMaterial material_from(const BodyFlags& f, const std::string& suffix) {
   m.poisson_ratio = need(f.poisson, "poisson");
   m.density_kg_m3 = need(f.density, "density");
   m.damping_s = f.damping;
-  require_positive("--youngs" + suffix, m.youngs_modulus_pa, "Pa");
-  require_poisson_ratio("--poisson" + suffix, m.poisson_ratio);
-  require_positive("--density" + suffix, m.density_kg_m3, "kg/m^3");
-  if (m.damping_s) require_non_negative("--damping" + suffix, *m.damping_s, "s");
-  return m;
+  return m;  // make_contact() validates it ("body 1 youngs_modulus", ...: flags by cli_support.cpp)
 }
 
 std::vector<EndCriterion> criteria_of(const std::string& name) {
