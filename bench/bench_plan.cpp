@@ -25,6 +25,7 @@
 
 #include "grainscale/plan.hpp"
 #include "grainscale/report.hpp"
+#include "grainscale/resolver.hpp"
 
 namespace {
 

@@ -1,5 +1,6 @@
 #include "cli_support.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -12,27 +13,73 @@
 #include "grainscale/error.hpp"
 #include "grainscale/numeric_format.hpp"
 #include "grainscale/file_output.hpp"
+#include "grainscale/resolver.hpp"
 
 namespace grainscale::cli {
 
-void require_positive(const std::string& flag, double value, const char* unit) {
-  if (!(std::isfinite(value) && value > 0.0)) {
-    throw InputError(flag + " = " + format_number(value) + (*unit ? " " : "") + unit +
-                     " is out of range: must be a finite number > 0");
+namespace {
+
+// A field's flag. With `prefix`, the flag goes before the library's message ("--rel-tols: rel_tol
+// = ..."): the flag takes a list and the message names one element. Otherwise it replaces the
+// first mention of the field as a word ("rel_tol = 0 ..." -> "--rel-tol = 0 ..."), or goes before
+// the message when it does not mention it.
+struct FlagOfField {
+  const char* verb;  ///< "" for every verb
+  const char* field;
+  const char* flag;
+  bool prefix = false;
+};
+
+const FlagOfField kFlagOfField[] = {
+    {"", "busy_timeout_ms", "--busy-timeout-ms"},
+    {"", "user_db_path", "--db"},
+    {"collide", "body 1 youngs_modulus", "--youngs"},
+    {"collide", "body 1 poisson_ratio", "--poisson"},
+    {"collide", "body 1 density", "--density"},
+    {"collide", "body 1 damping", "--damping"},
+    {"collide", "body 2 youngs_modulus", "--youngs2"},
+    {"collide", "body 2 poisson_ratio", "--poisson2"},
+    {"collide", "body 2 density", "--density2"},
+    {"collide", "body 2 damping", "--damping2"},
+    {"collide", "rel_tol", "--rel-tol"},
+    {"collide", "max_steps", "--max-steps"},
+    {"accuracy", "betas", "--betas"},
+    {"accuracy", "beta", "--beta"},
+    {"accuracy", "rel_tol", "--rel-tols", true},
+    {"accuracy", "verlet_steps", "--verlet-steps", true},
+    {"accuracy", "timing_budget_s", "--timing-budget"},
+    {"materials list", "category", "--category"},
+    {"materials list", "youngs_modulus_pa", "--youngs-min/--youngs-max"},
+    {"materials list", "density_kg_m3", "--density-min/--density-max"},
+    {"simulate", "ranks", "--ranks"},
+    {"match", "category", "--category"},
+    {"plan", "category", "--category"},
+};
+
+bool is_word_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_'; }
+
+// Where `word` first stands as a whole word in `text`, else npos.
+std::size_t find_word(const std::string& text, const std::string& word) {
+  for (std::size_t at = text.find(word); at != std::string::npos; at = text.find(word, at + 1)) {
+    const std::size_t end = at + word.size();
+    if ((at == 0 || !is_word_char(text[at - 1])) && (end == text.size() || !is_word_char(text[end]))) return at;
   }
+  return std::string::npos;
 }
 
-void require_non_negative(const std::string& flag, double value, const char* unit) {
-  if (!(std::isfinite(value) && value >= 0.0)) {
-    throw InputError(flag + " = " + format_number(value) + (*unit ? " " : "") + unit +
-                     " is out of range: must be a finite number >= 0");
-  }
-}
+}  // namespace
 
-void require_poisson(const std::string& flag, double value) {
-  if (!(std::isfinite(value) && value > -1.0 && value < 0.5)) {
-    throw InputError(flag + " = " + format_number(value) + " is out of range: must lie in (-1, 0.5)");
+std::string message_naming_flag(const InputError& e, const std::string& verb) {
+  const std::string what = e.what();
+  const std::string& field = e.field();
+  if (field.empty()) return what;
+  for (const FlagOfField& row : kFlagOfField) {
+    if (field != row.field || (*row.verb && verb != row.verb)) continue;
+    const std::size_t at = row.prefix ? std::string::npos : find_word(what, field);
+    if (at == std::string::npos) return std::string(row.flag) + ": " + what;
+    return what.substr(0, at) + row.flag + what.substr(at + field.size());
   }
+  return what;
 }
 
 nlohmann::json json_or_null(std::optional<double> value) {
@@ -74,14 +121,7 @@ MaterialDatabaseOptions material_db_options(const MaterialDbFlags& flags) {
   options.user_db_path = default_user_db_path(flags.db);
   options.create_parent_directories = is_default_user_db_location(flags.db);
   options.busy_timeout_ms = flags.busy_timeout_ms;
-  try {
-    options.validate();
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    if (what.rfind("busy_timeout_ms", 0) == 0) throw InputError("--busy-timeout-ms" + what.substr(15));
-    if (what.rfind("user_db_path", 0) == 0) throw InputError("--db" + what.substr(12));
-    throw;
-  }
+  options.validate();
   return options;
 }
 

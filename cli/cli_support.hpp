@@ -7,18 +7,19 @@
 #include <optional>
 #include <string>
 
+#include "grainscale/error.hpp"
 #include "grainscale/master_curve.hpp"
-#include "grainscale/materials.hpp"
+#include "grainscale/material_database.hpp"
 #include "grainscale/scene.hpp"
+#include "grainscale/validation.hpp"  // require_positive("--flag", ...): the one range check
 
 namespace grainscale::cli {
 
-/// Throws InputError "--flag = value unit is out of range: must be ..." unless value > 0 and finite.
-void require_positive(const std::string& flag, double value, const char* unit);
-/// Same for value >= 0.
-void require_non_negative(const std::string& flag, double value, const char* unit);
-/// Poisson ratio in (-1, 0.5).
-void require_poisson(const std::string& flag, double value);
+/// The message of `e` as the CLI prints it (cli/main.cpp): the one table from the fields of
+/// library errors (InputError::field()) to the flags that set them puts the flag of its field
+/// for `verb` ("collide", "materials list", ...) where the message names the field; unchanged
+/// when the table has no row. Library messages name fields, never flags.
+std::string message_naming_flag(const InputError& e, const std::string& verb);
 
 /// Number as JSON, or null when empty.
 nlohmann::json json_or_null(std::optional<double> value);

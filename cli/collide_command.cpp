@@ -14,7 +14,7 @@
 #include "grainscale/contact.hpp"
 #include "grainscale/error.hpp"
 #include "grainscale/limits.hpp"
-#include "grainscale/materials.hpp"
+#include "grainscale/material_database.hpp"
 #include "grainscale/numeric_format.hpp"
 
 namespace grainscale::cli {
@@ -64,11 +64,7 @@ ElasticMaterial material_from(const BodyFlags& f, const std::string& suffix) {
   m.poisson_ratio = need(f.poisson, "poisson");
   m.density_kg_m3 = need(f.density, "density");
   m.damping_s = f.damping;
-  require_positive("--youngs" + suffix, m.youngs_modulus_pa, "Pa");
-  require_poisson("--poisson" + suffix, m.poisson_ratio);
-  require_positive("--density" + suffix, m.density_kg_m3, "kg/m^3");
-  if (m.damping_s) require_non_negative("--damping" + suffix, *m.damping_s, "s");
-  return m;
+  return m;  // make_contact() validates it ("body 1 youngs_modulus", ...: flags by cli_support.cpp)
 }
 
 std::vector<EndCriterion> criteria_of(const std::string& name) {
@@ -180,15 +176,7 @@ void run_collide(const CollideArgs& a) {
   options.rel_tol = a.rel_tol;
   options.max_steps = a.max_steps;
   options.method = method_of(a.method);
-  try {
-    options.validate();
-  } catch (const InputError& e) {
-    // Name the flag, not the struct field.
-    const std::string what = e.what();
-    if (what.rfind("rel_tol", 0) == 0) throw InputError("--rel-tol" + what.substr(7));
-    if (what.rfind("max_steps", 0) == 0) throw InputError("--max-steps" + what.substr(9));
-    throw;
-  }
+  options.validate();
 
   CollisionRequest request;
   request.options = options;

@@ -15,7 +15,8 @@
 #include "commands.hpp"
 #include "grainscale/error.hpp"
 #include "grainscale/material_reports.hpp"
-#include "grainscale/materials.hpp"
+#include "grainscale/material_database.hpp"
+#include "grainscale/material_formats.hpp"
 #include "grainscale/terminal_text.hpp"
 
 namespace grainscale::cli {
@@ -95,15 +96,7 @@ void run_list(const MaterialsArgs& a) {
   filter.origin = origin_of(a.list.origin);
   filter.youngs_modulus_pa = {a.list.youngs_min, a.list.youngs_max};
   filter.density_kg_m3 = {a.list.density_min, a.list.density_max};
-  try {
-    filter.validate();
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    if (what.rfind("category", 0) == 0) throw InputError("--category" + what.substr(8));
-    if (what.rfind("youngs_modulus_pa", 0) == 0) throw InputError("--youngs-min/--youngs-max" + what.substr(17));
-    if (what.rfind("density_kg_m3", 0) == 0) throw InputError("--density-min/--density-max" + what.substr(13));
-    throw;
-  }
+  filter.validate();
   const std::vector<Material> ms = db.list(filter);
   if (a.list.json) {
     std::cout << materials_to_json(ms) << '\n';

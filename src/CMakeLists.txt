@@ -29,6 +29,7 @@ add_library(grainscale_material_rows OBJECT
   material_table.cpp
   lab_data.cpp
   terminal_text.cpp
+  validation.cpp
 )
 set_target_properties(grainscale_material_rows PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(grainscale_material_rows
@@ -77,12 +78,13 @@ add_library(grainscale
   small_vector_ops.cpp
   lammps.cpp
   density_profile.cpp
-  materials.cpp
+  material_database.cpp
   ${GRAINSCALE_SHIPPED_DB_CPP}
   $<TARGET_OBJECTS:grainscale_material_rows>
   units.cpp
   effects.cpp
   scene.cpp
+  resolver.cpp
   similarity.cpp
   matcher.cpp
   plan.cpp

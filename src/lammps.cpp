@@ -23,6 +23,7 @@
 #include "grainscale/numeric_format.hpp"
 #include "grainscale/file_output.hpp"
 #include "grainscale/limits.hpp"
+#include "grainscale/validation.hpp"
 #include "signal_cleanup.hpp"
 
 namespace grainscale {
@@ -31,10 +32,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 std::string num(double v) { return format_number(v); }
-
-void require(bool ok, const std::string& field, double value, const std::string& range) {
-  if (!ok) throw InputError(field + " = " + num(value) + " is out of range: " + range);
-}
 
 // splitmix64: a portable generator, so a seed gives the same deck on every platform
 // (std::uniform_real_distribution is implementation-defined).
@@ -918,8 +915,12 @@ std::string find_executable(const std::string& name) {
   return "";
 }
 
+void LammpsRunner::validate() const {
+  require_integer(ranks >= 1 && ranks <= 4096, "ranks", ranks, "must lie in [1, 4096]");
+}
+
 LammpsExecutables find_lammps_executables(const LammpsRunner& runner) {
-  if (runner.ranks < 1) throw InputError("--ranks = " + std::to_string(runner.ranks) + " is out of range: must be >= 1");
+  runner.validate();
   LammpsExecutables found;
   found.lmp = find_executable(runner.lmp);
   if (found.lmp.empty()) {

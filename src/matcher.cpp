@@ -16,6 +16,7 @@
 #include "grainscale/limits.hpp"
 #include "grainscale/numeric_format.hpp"
 #include "matcher_detail.hpp"
+#include "grainscale/resolver.hpp"
 
 namespace grainscale {
 namespace {
@@ -1164,8 +1165,8 @@ MatchResult detail::match_materials_in(const Scene& scene, std::vector<Material>
   std::vector<Material>().swap(rows);
   const bool original_passes = passes(scene.particles.name, original_category.value_or(""));
   if (pool.empty() && !original_passes) {
-    throw InputError(std::string(options.category ? "--category" : "/candidates") +
-                     ": the filter leaves no database material with a Poisson ratio");
+    const std::string field = options.category ? "category" : "/candidates";
+    throw InputError(field + ": the filter leaves no database material with a Poisson ratio", field);
   }
 
   MatchOptions o = options;

@@ -152,3 +152,7 @@ if(NOT GRAINSCALE_SANITIZE)
   set_tests_properties("package: find_package(grainscale) from a fresh project builds and runs" PROPERTIES
                        FIXTURES_REQUIRED grainscale_package PASS_REGULAR_EXPRESSION "package consumer: ok")
 endif()
+# The include graph points only down the layers (scripts/check_include_layers.sh, issue 14).
+add_test(NAME include_layers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_include_layers.sh ${PROJECT_SOURCE_DIR})
+# The one range check and InputError::field() (include/grainscale/validation.hpp).
+grainscale_add_test(validation)

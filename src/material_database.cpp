@@ -1,5 +1,5 @@
 // MaterialDatabase: the embedded shipped table (read-only, in memory) plus the user database file.
-#include "grainscale/materials.hpp"
+#include "grainscale/material_database.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,9 +11,11 @@
 
 #include "grainscale/error.hpp"
 #include "grainscale/input_file.hpp"
+#include "grainscale/material_formats.hpp"
 #include "material_names.hpp"
 #include "material_table.hpp"
 #include "grainscale/numeric_format.hpp"
+#include "grainscale/validation.hpp"
 #include "shipped_materials.hpp"
 #include "sqlite_handles.hpp"
 
@@ -68,13 +70,42 @@ std::string lower_extension(const std::string& path) {
 
 }  // namespace
 
-void MaterialDatabaseOptions::validate() const {
-  if (busy_timeout_ms < 0 || busy_timeout_ms > 600000) {
-    throw InputError("busy_timeout_ms = " + std::to_string(busy_timeout_ms) +
-                     " is out of range: must lie in [0, 600000] ms");
+static_assert(MaterialDatabase::kSchemaVersion == detail::kNewestSchemaVersion,
+              "the public schema version is the one of the table code (material_table.hpp)");
+
+bool ValueRange::contains(double value) const {
+  return (!min || value >= *min) && (!max || value <= *max);
+}
+
+void MaterialFilter::validate() const {
+  if (category) {
+    const auto& cats = material_categories();
+    if (std::find(cats.begin(), cats.end(), *category) == cats.end()) {
+      std::string allowed;
+      for (const auto& c : cats) allowed += (allowed.empty() ? "" : ", ") + c;
+      throw InputError("category = '" + *category + "' is not allowed: must be one of " + allowed, "category");
+    }
   }
+  auto check = [](const ValueRange& r, const char* field) {
+    for (const auto& bound : {r.min, r.max}) {
+      if (bound && std::isnan(*bound)) throw InputError(std::string(field) + " range bound is not a number", field);
+    }
+    if (r.min && r.max && *r.min > *r.max) {
+      throw InputError(std::string(field) + " range is empty: min = " + format_number(*r.min) +
+                       " > max = " + format_number(*r.max), field);
+    }
+  };
+  check(youngs_modulus_pa, "youngs_modulus_pa");
+  check(poisson_ratio, "poisson_ratio");
+  check(density_kg_m3, "density_kg_m3");
+  check(elastic_constant_m2_s2, "elastic_constant_m2_s2");
+}
+
+void MaterialDatabaseOptions::validate() const {
+  require_integer(busy_timeout_ms >= 0 && busy_timeout_ms <= 600000, "busy_timeout_ms", busy_timeout_ms,
+                  "must lie in [0, 600000] ms");
   if (user_db_path && user_db_path->empty()) {
-    throw InputError("user_db_path is empty: give a file path, or no user database at all");
+    throw InputError("user_db_path is empty: give a file path, or no user database at all", "user_db_path");
   }
 }
 
@@ -131,7 +162,7 @@ struct MaterialDatabase::Impl {
 
   void prepare_user_db_for_writing() {
     if (!options.user_db_path) {
-      throw InputError("no user database to write to: give --db PATH or set GRAINSCALE_DB");
+      throw InputError("no user database to write to: give user_db_path (a file) or set GRAINSCALE_DB", "user_db_path");
     }
     if (!user) {
       const fs::path parent = fs::path(*options.user_db_path).parent_path();
