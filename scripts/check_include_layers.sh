@@ -19,8 +19,8 @@ layer() {  # rank, module names (file names without directory and extension)
 }
 layer 10 error numeric_format file_output input_file terminal_text validation \
          json_checked json_values csv signal_cleanup sqlite_handles sundials_handles \
-         udunits_handles small_vector_ops name_key
-layer 20 contact collision creep_manifold collision_reference master_curve master_curve_layout \
+         udunits_handles small_vector_ops name_key version
+layer 20 contact collision rk_table creep_manifold collision_reference master_curve master_curve_layout \
          master_curve_generator master_curve_table verlet accuracy limits collision_report
 layer 30 material material_names fluids measurements lab_data
 layer 31 material_table shipped_materials shipped_materials_db
@@ -28,9 +28,9 @@ layer 32 material_formats embed_materials_db
 layer 33 material_database
 layer 34 material_reports
 layer 35 materials  # the umbrella header, for code outside the library
-layer 40 units effects scene similarity similarity_report
+layer 40 units units_detail effects scene similarity similarity_report
 layer 50 resolver
-layer 60 matcher plan plan_limits default_plan_scene report calibration calibration_data \
+layer 60 matcher matcher_detail plan plan_limits default_plan_scene report calibration calibration_data \
          calibration_report fit_shipped_damping
 layer 70 lammps density_profile
 layer 80 main cli_support commands accuracy_command collide_command fit_damping_command \
