@@ -36,7 +36,7 @@ Caught caught(F&& f) {
 
 }  // namespace
 
-TEST_CASE("a range check names the field, the value with its unit and the rule; field() is the field") {
+TEST_CASE("a range check names the field, the value with its unit and the rule, and field() is the field") {
   const Caught c = caught([] { require_positive("rel_tol", -1.0); });
   CHECK(c.what == "rel_tol = -1 is out of range: must be a finite number > 0");
   CHECK(c.field == "rel_tol");
