@@ -111,30 +111,45 @@ TEST_CASE("simulate reads the scene schema: errors name the file and the JSON po
   CHECK_THAT(r.err, Catch::Contains("typo.json: /simulation/particles_count: unknown key"));
 }
 
-// ~2 minutes on one loaded core: 100 particles, 3 runs of 45 s (a 40 s averaging window; with
-// 20 s the correct case's chi2/bin scattered over 0.6-3.2 between seeds, docs/simulate.md). The
-// thresholds are the comparison's own (chi2 per bin <= 2 against the block-average errors).
-TEST_CASE("simulate: correct alpha = 16 collapses onto the original, naive alpha = 16 does not",
+// 100 particles, 4 seeds of 25 s each (a 20 s window) for the original, correct alpha = 16, naive
+// alpha = 16 and naive alpha = 49: about 100 s of LAMMPS on one core. The errors come from the
+// scatter between the seeds (combine_realisations), not from block averages of one run: a single
+// run's block errors were 5 times smaller than the scatter between seeds, so one realisation's
+// chi2 decided the test (a last-bit change of the density, 1999.9999999999998 -> 2000 kg/m^3,
+// moved correct alpha = 16 from chi2/bin 1.52 to 2.33). Thresholds are the comparison's own
+// (chi2 per bin <= 2 agrees). Measured 2026-12-19 (docs/simulate.md): correct 16 0.33, naive 16
+// 5.67, naive 49 14.4 (rms difference 0.092 against an rms error of 0.034). On 100 spheres naive
+// 16 is only 1.2-1.5 errors off per bin (45 s windows: chi2/bin 2.26), so for it the test asserts
+// the ordering (farther from the original than the correct case); naive 49 must disagree outright.
+TEST_CASE("simulate: correct alpha = 16 collapses onto the original, naive alpha = 16 and 49 do not",
           "[simulate][lammps][cli][label:lammps][label:slow][label:statistical]") {
   REQUIRE(!grainscale::find_executable("lmp").empty());
   const std::string dir = grainscale::test::fresh_directory("simulate_small");
-  const Run r = cli("simulate '" + kScene + "' --alpha 16 --scaling both --json --workdir '" + dir + "/w'", dir);
+  const Run r = cli("simulate '" + kScene + "' --case correct:16 --case naive:16 --case naive:49 --seeds 4 "
+                    "--duration 25 --json --workdir '" + dir + "/w'", dir);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const auto doc = nlohmann::json::parse(r.out);
-  REQUIRE(doc["runs"].size() == 3);
+  REQUIRE(doc["runs"].size() == 4);
   const auto& correct = doc["runs"][1];
   const auto& naive = doc["runs"][2];
+  const auto& naive49 = doc["runs"][3];
   REQUIRE(correct["case"] == "correct alpha=16");
   REQUIRE(naive["case"] == "naive alpha=16");
+  REQUIRE(naive49["case"] == "naive alpha=49");
   const auto& c = correct["vs_original"];
   const auto& n = naive["vs_original"];
+  const auto& n49 = naive49["vs_original"];
   WARN("correct alpha=16: rms diff " << c["rms_difference"] << " rms err " << c["rms_error"] << " chi2/bin "
                                      << c["chi2_per_bin"] << "; naive alpha=16: rms diff " << n["rms_difference"]
-                                     << " rms err " << n["rms_error"] << " chi2/bin " << n["chi2_per_bin"]);
+                                     << " rms err " << n["rms_error"] << " chi2/bin " << n["chi2_per_bin"]
+                                     << "; naive alpha=49: rms diff " << n49["rms_difference"] << " rms err "
+                                     << n49["rms_error"] << " chi2/bin " << n49["chi2_per_bin"]);
   CHECK(c["agree_within_error"] == true);
-  CHECK(n["agree_within_error"] == false);
-  CHECK(n["rms_difference"].get<double>() > 2.0 * n["rms_error"].get<double>());
+  CHECK(n["chi2_per_bin"].get<double>() > c["chi2_per_bin"].get<double>());
+  CHECK(n["rms_difference"].get<double>() > c["rms_difference"].get<double>());
+  CHECK(n49["agree_within_error"] == false);
+  CHECK(n49["rms_difference"].get<double>() > 2.0 * n49["rms_error"].get<double>());
   std::ifstream svg(doc["svg"].get<std::string>());
   CHECK(svg.good());
 }
