@@ -65,9 +65,10 @@ void master_curve_timing(EndCriterion c) {
   const double full = median_us([&](long i) { return master_curve(betas[i & 1023], c).duration; }, 101);
   const double eps = median_us([&](long i) { return master_curve_restitution(betas[i & 1023], c); }, 101);
   const double one = median_us([&](long) { return master_curve(1.0, c).restitution; }, 101);
-  std::printf("master curve (%s): median %.1f ns per master_curve() (all values, betas spread over [0, 1e4]), "
-              "%.1f ns per master_curve_restitution(), %.1f ns at fixed beta = 1\n",
-              to_string(c), full * 1e3, eps * 1e3, one * 1e3);
+  std::printf(
+      "master curve (%s): median %.1f ns per master_curve() (all values, betas spread over [0, 1e4]), "
+      "%.1f ns per master_curve_restitution(), %.1f ns at fixed beta = 1\n",
+      to_string(c), full * 1e3, eps * 1e3, one * 1e3);
 }
 
 struct Run {
@@ -95,8 +96,10 @@ int main(int argc, char** argv) {
 
   std::vector<double> ref;
   for (double b : kBetas) ref.push_back(detail::reference_collision(b, c).restitution);
-  std::printf("\nmatched accuracy: relative restitution error <= %.0e at every beta in {0.001, 0.01, 0.1, 1, 10}, "
-              "%s end\n", kTarget, to_string(c));
+  std::printf(
+      "\nmatched accuracy: relative restitution error <= %.0e at every beta in {0.001, 0.01, 0.1, 1, 10}, "
+      "%s end\n",
+      kTarget, to_string(c));
 
   // CVODE: the cheapest set-up that reaches the target, over method, rel_tol and abs_tol.
   struct Best {
@@ -111,22 +114,26 @@ int main(int argc, char** argv) {
         o.rel_tol = rt;
         o.abs_tol = abs_factor == 0.0 ? 0.0 : rt * abs_factor * 1e-3;
         CollisionSolver solver(o);
-        const Run quick = measure(ref, [&](double b) { return solver.solve(b, c).restitution; }, 3);
+        const Run quick = measure(
+            ref, [&](double b) { return solver.solve(b, c).restitution; }, 3);
         if (quick.max_error > kTarget) continue;
-        const Run r = measure(ref, [&](double b) { return solver.solve(b, c).restitution; }, 31);
+        const Run r = measure(
+            ref, [&](double b) { return solver.solve(b, c).restitution; }, 31);
         char buf[160];
         std::snprintf(buf, sizeof buf, "CollisionSolver %s, rel_tol %.0e, abs_tol %s", to_string(m), rt,
-                      abs_factor == 0.0 ? "default (1e-3 rel_tol)" : (abs_factor == 1e-3 ? "1e-6 rel_tol" : "1e-9 rel_tol"));
+                      abs_factor == 0.0 ? "default (1e-3 rel_tol)"
+                                        : (abs_factor == 1e-3 ? "1e-6 rel_tol" : "1e-9 rel_tol"));
         std::printf("  candidate %-70s max error %.2e  %8.1f us\n", buf, r.max_error, r.time_us);
         if (r.time_us < best.run.time_us) best = {buf, r};
         break;  // looser abs_tol variants first: the first that passes is the cheapest of its kind
       }
     }
   }
-  std::printf("CVODE best set-up: %s: max error %.2e, %.1f us per evaluation\n", best.setup.c_str(),
-              best.run.max_error, best.run.time_us);
+  std::printf("CVODE best set-up: %s: max error %.2e, %.1f us per evaluation\n", best.setup.c_str(), best.run.max_error,
+              best.run.time_us);
 
-  const Run mc = measure(ref, [&](double b) { return master_curve_restitution(b, c); }, 2001);
+  const Run mc = measure(
+      ref, [&](double b) { return master_curve_restitution(b, c); }, 2001);
   std::printf("master curve: max error %.2e, %.3f us per evaluation\n", mc.max_error, mc.time_us);
 
   // Verlet: first order in dt when beta > 0; the smallest N of a doubling sequence that reaches
@@ -136,7 +143,8 @@ int main(int argc, char** argv) {
   for (; n <= 1280000; n *= 2) {
     VerletOptions o;
     o.steps_per_collision = n;
-    v = measure(ref, [&](double b) { return verlet_collision(b, c, o).restitution; }, n > 100000 ? 3 : 11);
+    v = measure(
+        ref, [&](double b) { return verlet_collision(b, c, o).restitution; }, n > 100000 ? 3 : 11);
     if (v.max_error <= kTarget) break;
   }
   if (v.max_error <= kTarget) {
@@ -144,9 +152,10 @@ int main(int argc, char** argv) {
                 v.max_error, v.time_us);
   } else {
     const double factor = v.max_error / kTarget;  // first order: N and time scale by this
-    std::printf("velocity Verlet: at N = %ld steps per collision max error %.2e, %.1f us per evaluation; "
-                "first-order extrapolation to %.0e: N = %.1e, %.2e us per evaluation\n",
-                n, v.max_error, v.time_us, kTarget, static_cast<double>(n) * factor, v.time_us * factor);
+    std::printf(
+        "velocity Verlet: at N = %ld steps per collision max error %.2e, %.1f us per evaluation; "
+        "first-order extrapolation to %.0e: N = %.1e, %.2e us per evaluation\n",
+        n, v.max_error, v.time_us, kTarget, static_cast<double>(n) * factor, v.time_us * factor);
   }
   std::printf("speed-up of the master curve: %.0fx over CVODE (best set-up)\n", best.run.time_us / mc.time_us);
   return 0;

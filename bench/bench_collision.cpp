@@ -119,8 +119,8 @@ void side_by_side(const std::map<std::pair<double, std::string>, ReferenceTableR
     std::vector<double> medians;
     double max_err_eps = 0.0, max_err_dur = 0.0, steps = 0.0, us_per_step = 0.0;
   };
-  std::vector<Peer> peers = {{"automatic", {}}, {"cvode_adams", {}}, {"arkode_erk", {}},
-                             {"plain_dp54", {}}, {"plain_rk4", {}}};
+  std::vector<Peer> peers = {
+      {"automatic", {}}, {"cvode_adams", {}}, {"arkode_erk", {}}, {"plain_dp54", {}}, {"plain_rk4", {}}};
   auto solver_for = [](IntegrationMethod m) {
     CollisionOptions o;
     o.rel_tol = 1e-8;
@@ -130,8 +130,9 @@ void side_by_side(const std::map<std::pair<double, std::string>, ReferenceTableR
   CollisionSolver automatic = solver_for(IntegrationMethod::automatic);
   CollisionSolver adams = solver_for(IntegrationMethod::adams);
   CollisionSolver erk = solver_for(IntegrationMethod::erk);
-  std::printf("\n# rel-tol 1e-8 side by side (plain_rk4: fixed sigma-step 0.004; plain_dp54 at rel-tol 1e-10,\n"
-              "# where it reaches the solver's accuracy; errors: eps absolute, duration relative)\n");
+  std::printf(
+      "\n# rel-tol 1e-8 side by side (plain_rk4: fixed sigma-step 0.004; plain_dp54 at rel-tol 1e-10,\n"
+      "# where it reaches the solver's accuracy; errors: eps absolute, duration relative)\n");
   std::printf("%-12s %-6s %-8s %10s %7s %12s %12s\n", "method", "beta", "crit", "median_us", "steps", "err_eps",
               "relerr_dur");
   for (double beta : {0.01, 0.1, 1.0, 10.0}) {
@@ -144,7 +145,8 @@ void side_by_side(const std::map<std::pair<double, std::string>, ReferenceTableR
         long steps = 0;
         if (name == "plain_dp54" || name == "plain_rk4") {
           auto run = [&] {
-            return name == "plain_dp54" ? bench::adaptive_dp54(beta, force, 1e-10) : bench::fixed_rk4(beta, force, 0.004);
+            return name == "plain_dp54" ? bench::adaptive_dp54(beta, force, 1e-10)
+                                        : bench::fixed_rk4(beta, force, 0.004);
           };
           const bench::ExplicitResult r = run();
           us = median_us(repeats, run);
@@ -173,9 +175,10 @@ void side_by_side(const std::map<std::pair<double, std::string>, ReferenceTableR
   const double automatic_us = median_of(peers[0].medians);
   for (const Peer& p : peers) {
     const double m = median_of(p.medians);
-    std::printf("%-12s median %8.2f us  mean steps %7.1f  us/step %.3f  max err eps %.2e  max relerr dur %.2e  "
-                "ratio to automatic %.2f\n",
-                p.name, m, p.steps, p.us_per_step, p.max_err_eps, p.max_err_dur, m / automatic_us);
+    std::printf(
+        "%-12s median %8.2f us  mean steps %7.1f  us/step %.3f  max err eps %.2e  max relerr dur %.2e  "
+        "ratio to automatic %.2f\n",
+        p.name, m, p.steps, p.us_per_step, p.max_err_eps, p.max_err_dur, m / automatic_us);
   }
 }
 
@@ -203,8 +206,8 @@ int main(int argc, char** argv) {
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 200;
   std::printf("# collision solver benchmark: median of %d solves per row\n", repeats);
   std::printf("# reference: %s (%zu rows)\n", ref_path.c_str(), reference.size());
-  std::printf("%-8s %-8s %-7s %-6s %10s %7s %7s %12s %12s\n", "beta", "crit", "rel_tol", "method",
-              "median_us", "steps", "rhs", "err_eps", "relerr_dur");
+  std::printf("%-8s %-8s %-7s %-6s %10s %7s %7s %12s %12s\n", "beta", "crit", "rel_tol", "method", "median_us", "steps",
+              "rhs", "err_eps", "relerr_dur");
   std::vector<double> all_1e8;
   for (double rtol : {1e-6, 1e-8, 1e-10}) {
     for (double beta : {0.01, 0.1, 1.0, 10.0}) {
@@ -230,8 +233,7 @@ int main(int argc, char** argv) {
           err_dur = std::fabs(r.duration - it->second.duration) / it->second.duration;
         }
         std::printf("%-8g %-8s %-7g %-6s %10.2f %7ld %7ld %12.3e %12.3e\n", beta, to_string(c), rtol,
-                    to_string(r.solver.method), median, r.solver.steps, r.solver.rhs_evals, err_eps,
-                    err_dur);
+                    to_string(r.solver.method), median, r.solver.steps, r.solver.rhs_evals, err_eps, err_dur);
       }
     }
   }
@@ -254,13 +256,13 @@ int main(int argc, char** argv) {
         err_eps = std::fabs(r.restitution - it->second.restitution);
         err_dur = std::fabs(r.duration - it->second.duration) / it->second.duration;
       }
-      std::printf("%-8g %-7g %10.2f %7ld %12.3e %12.3e\n", beta, rtol, times[times.size() / 2], r.steps,
-                  err_eps, err_dur);
+      std::printf("%-8g %-7g %10.2f %7ld %12.3e %12.3e\n", beta, rtol, times[times.size() / 2], r.steps, err_eps,
+                  err_dur);
     }
   }
   std::sort(all_1e8.begin(), all_1e8.end());
-  std::printf("# rel_tol 1e-8: median over rows of the per-row medians = %.2f us, max = %.2f us\n",
-              median_of(all_1e8), all_1e8.back());
+  std::printf("# rel_tol 1e-8: median over rows of the per-row medians = %.2f us, max = %.2f us\n", median_of(all_1e8),
+              all_1e8.back());
   side_by_side(reference, repeats);
   large_beta(repeats);
   return 0;

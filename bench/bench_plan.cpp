@@ -91,7 +91,8 @@ int main(int argc, char** argv) {
   const char* before_env = std::getenv("GRAINSCALE_BENCH_BEFORE");
   std::vector<std::string> binaries{cli};
   if (before_env && *before_env) binaries.emplace_back(before_env);
-  for (std::size_t b = 0; b < binaries.size(); ++b) std::printf("%s: %s\n", b == 0 ? "this build" : "before", binaries[b].c_str());
+  for (std::size_t b = 0; b < binaries.size(); ++b)
+    std::printf("%s: %s\n", b == 0 ? "this build" : "before", binaries[b].c_str());
   std::fflush(stdout);  // not inherited by the children's buffers
   // Interleaved: plan, --version (process start), match, so the load hits all of them alike.
   std::vector<std::vector<Process>> plan(binaries.size()), version(binaries.size()), match(binaries.size()),
@@ -104,7 +105,8 @@ int main(int argc, char** argv) {
     }
   }
   for (int i = 0; argc > 2 && i < std::min(n, 5); ++i) {
-    for (std::size_t b = 0; b < binaries.size(); ++b) large[b].push_back(run({binaries[b], "plan", "--db", argv[2], "--format", "json"}));
+    for (std::size_t b = 0; b < binaries.size(); ++b)
+      large[b].push_back(run({binaries[b], "plan", "--db", argv[2], "--format", "json"}));
   }
   for (std::size_t b = 0; b < binaries.size(); ++b) {
     const std::string who = b == 0 ? "" : "[before] ";

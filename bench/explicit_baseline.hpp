@@ -30,9 +30,7 @@ struct Collision {
     d[3] = beta * u2 * v * v;
   }
   // Overlap end: u; force end: the force bracket (5/4) u|u| + beta v (both fall through zero).
-  double end_function(const double* y) const {
-    return force_end ? 1.25 * y[0] * std::fabs(y[0]) + beta * y[1] : y[0];
-  }
+  double end_function(const double* y) const { return force_end ? 1.25 * y[0] * std::fabs(y[0]) + beta * y[1] : y[0]; }
 };
 
 // One Dormand-Prince 5(4) step of length h: the 5th-order solution and the error estimate.
@@ -40,10 +38,9 @@ inline void dp54_step(const Collision& c, const double* y, double h, double* out
   static constexpr double a21 = 1.0 / 5, a31 = 3.0 / 40, a32 = 9.0 / 40, a41 = 44.0 / 45, a42 = -56.0 / 15,
                           a43 = 32.0 / 9, a51 = 19372.0 / 6561, a52 = -25360.0 / 2187, a53 = 64448.0 / 6561,
                           a54 = -212.0 / 729, a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247,
-                          a64 = 49.0 / 176, a65 = -5103.0 / 18656, b1 = 35.0 / 384, b3 = 500.0 / 1113,
-                          b4 = 125.0 / 192, b5 = -2187.0 / 6784, b6 = 11.0 / 84, e1 = 71.0 / 57600,
-                          e3 = -71.0 / 16695, e4 = 71.0 / 1920, e5 = -17253.0 / 339200, e6 = 22.0 / 525,
-                          e7 = -1.0 / 40;
+                          a64 = 49.0 / 176, a65 = -5103.0 / 18656, b1 = 35.0 / 384, b3 = 500.0 / 1113, b4 = 125.0 / 192,
+                          b5 = -2187.0 / 6784, b6 = 11.0 / 84, e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920,
+                          e5 = -17253.0 / 339200, e6 = 22.0 / 525, e7 = -1.0 / 40;
   double k[7][4], t[4];
   c.rhs(y, k[0]);
   for (int i = 0; i < 4; ++i) t[i] = y[i] + h * a21 * k[0][i];
@@ -82,8 +79,7 @@ inline void rk4_step(const Collision& c, const double* y, double h, double* out,
 
 // Secant iteration on the step length theta in (0, h] for end_function(step(y, theta)) = 0.
 template <typename Step>
-void locate_end(const Collision& c, const double* y, double h, Step step, double* out, long& evals,
-                int stages) {
+void locate_end(const Collision& c, const double* y, double h, Step step, double* out, long& evals, int stages) {
   double err[4];
   double a = 0.0, ga = c.end_function(y), b = h;
   step(c, y, b, out, err);

@@ -42,8 +42,14 @@ Floor floor_of(const WorkPrecisionStudy& s) {
   for (const auto& p : s.points) {
     if (p.method.rfind("cvode", 0) != 0 || !p.all_ended) continue;
     const std::string at = p.method + " rel_tol " + short_number(p.setting_value, 3);
-    if (p.max_restitution_error < f.restitution) { f.restitution = p.max_restitution_error; f.restitution_at = at; }
-    if (p.max_duration_error < f.duration) { f.duration = p.max_duration_error; f.duration_at = at; }
+    if (p.max_restitution_error < f.restitution) {
+      f.restitution = p.max_restitution_error;
+      f.restitution_at = at;
+    }
+    if (p.max_duration_error < f.duration) {
+      f.duration = p.max_duration_error;
+      f.duration_at = at;
+    }
   }
   return f;
 }
@@ -72,13 +78,16 @@ nlohmann::json study_json(const WorkPrecisionStudy& s) {
                       {"table_rows_matched", r.table_rows_matched},
                       {"table_restitution_difference", r.table_restitution},
                       {"table_duration_difference", r.table_duration}};
-  doc["floor"] = {{"restitution_error", f.restitution}, {"restitution_at", f.restitution_at},
-                  {"duration_error", f.duration}, {"duration_at", f.duration_at}};
+  doc["floor"] = {{"restitution_error", f.restitution},
+                  {"restitution_at", f.restitution_at},
+                  {"duration_error", f.duration},
+                  {"duration_at", f.duration_at}};
   doc["points"] = nlohmann::json::array();
   for (const auto& p : s.points) {
     nlohmann::json j = {{"method", p.method},
                         {"setting", p.setting},
-                        {"setting_value", p.setting == "none" ? nlohmann::json(nullptr) : nlohmann::json(p.setting_value)},
+                        {"setting_value",
+                         p.setting == "none" ? nlohmann::json(nullptr) : nlohmann::json(p.setting_value)},
                         {"all_ended", p.all_ended},
                         {"max_restitution_error", p.max_restitution_error},
                         {"max_duration_error", p.max_duration_error},
@@ -87,13 +96,14 @@ nlohmann::json study_json(const WorkPrecisionStudy& s) {
                         {"mean_rhs_evals", p.mean_rhs_evals}};
     j["samples"] = nlohmann::json::array();
     for (const auto& x : p.samples) {
-      j["samples"].push_back({{"beta", x.beta},
-                              {"ended", x.ended},
-                              {"restitution_error", x.ended ? nlohmann::json(x.restitution_error) : nlohmann::json(nullptr)},
-                              {"duration_error", x.ended ? nlohmann::json(x.duration_error) : nlohmann::json(nullptr)},
-                              {"time_us", x.time_us},
-                              {"steps", x.steps},
-                              {"rhs_evals", x.rhs_evals}});
+      j["samples"].push_back(
+          {{"beta", x.beta},
+           {"ended", x.ended},
+           {"restitution_error", x.ended ? nlohmann::json(x.restitution_error) : nlohmann::json(nullptr)},
+           {"duration_error", x.ended ? nlohmann::json(x.duration_error) : nlohmann::json(nullptr)},
+           {"time_us", x.time_us},
+           {"steps", x.steps},
+           {"rhs_evals", x.rhs_evals}});
     }
     doc["points"].push_back(j);
   }
@@ -104,16 +114,19 @@ nlohmann::json study_json(const WorkPrecisionStudy& s) {
 void print_table(const WorkPrecisionStudy& s) {
   const auto& r = s.reference;
   std::printf("Work-precision study, %s end, beta in {", to_string(s.options.criterion));
-  for (std::size_t i = 0; i < s.options.betas.size(); ++i) std::printf("%s%s", i ? ", " : "", short_number(s.options.betas[i]).c_str());
+  for (std::size_t i = 0; i < s.options.betas.size(); ++i)
+    std::printf("%s%s", i ? ", " : "", short_number(s.options.betas[i]).c_str());
   std::printf("}\n");
-  std::printf("  errors: relative to the reference, maximum over the betas; time: mean over the betas of the\n"
-              "  median CPU time per evaluation; steps and rhs evaluations: mean per evaluation\n");
+  std::printf(
+      "  errors: relative to the reference, maximum over the betas; time: mean over the betas of the\n"
+      "  median CPU time per evaluation; steps and rhs evaluations: mean per evaluation\n");
   std::printf("  reference: %s\n", r.description.c_str());
-  std::printf("  cross-check: %s:\n    largest difference %.2e in restitution, %.2e in duration\n", r.cross_check.c_str(),
-              r.cross_check_restitution, r.cross_check_duration);
+  std::printf("  cross-check: %s:\n    largest difference %.2e in restitution, %.2e in duration\n",
+              r.cross_check.c_str(), r.cross_check_restitution, r.cross_check_duration);
   if (!s.options.reference_table_csv.empty()) {
-    std::printf("  high-precision table %s: %d matching rows, largest difference %.2e in restitution, %.2e in duration\n",
-                s.options.reference_table_csv.c_str(), r.table_rows_matched, r.table_restitution, r.table_duration);
+    std::printf(
+        "  high-precision table %s: %d matching rows, largest difference %.2e in restitution, %.2e in duration\n",
+        s.options.reference_table_csv.c_str(), r.table_rows_matched, r.table_restitution, r.table_duration);
   }
   std::printf("\n  %-16s %-14s %12s %12s %12s %10s %10s\n", "method", "setting", "err(eps)", "err(dur)", "time [us]",
               "steps", "rhs evals");
@@ -126,13 +139,14 @@ void print_table(const WorkPrecisionStudy& s) {
   const double measurable = std::max({r.cross_check_restitution, r.table_restitution, 1e-16});
   std::printf("\n  smallest CVODE error: %.1e in restitution (%s), %.1e in duration (%s).\n", f.restitution,
               f.restitution_at.c_str(), f.duration, f.duration_at.c_str());
-  std::printf("  floor: errors below the reference's uncertainty (%.1e: its cross-check difference) cannot be\n"
-              "  measured; CVODE's own floor is ~1e-12 in double precision (end time located to ~1e-15 in sigma,\n"
-              "  eps from sqrt(1 - D) or -x'), reached where rel_tol <= 1e-11 and eps is not small. Where eps is\n"
-              "  small (beta >= 10, overlap end: eps = 10.07 beta^-5) the solver scales its absolute tolerances\n"
-              "  to that size in the creeping phase; its relative error there is 3-13 rel_tol, set by BDF's\n"
-              "  error accumulation over the long creep. The master curve's proven bound is %.0e.\n",
-              measurable, kMasterCurveRelativeErrorBound);
+  std::printf(
+      "  floor: errors below the reference's uncertainty (%.1e: its cross-check difference) cannot be\n"
+      "  measured; CVODE's own floor is ~1e-12 in double precision (end time located to ~1e-15 in sigma,\n"
+      "  eps from sqrt(1 - D) or -x'), reached where rel_tol <= 1e-11 and eps is not small. Where eps is\n"
+      "  small (beta >= 10, overlap end: eps = 10.07 beta^-5) the solver scales its absolute tolerances\n"
+      "  to that size in the creeping phase; its relative error there is 3-13 rel_tol, set by BDF's\n"
+      "  error accumulation over the long creep. The master curve's proven bound is %.0e.\n",
+      measurable, kMasterCurveRelativeErrorBound);
   std::printf("  wall time %.1f s\n", s.wall_time_s);
 }
 
@@ -162,8 +176,8 @@ std::string svg_number(double v) {
   return buf;
 }
 
-void svg_panel(std::ostringstream& os, const WorkPrecisionStudy& s, bool restitution, double x0, double y0,
-               double w, double h) {
+void svg_panel(std::ostringstream& os, const WorkPrecisionStudy& s, bool restitution, double x0, double y0, double w,
+               double h) {
   // x: relative error (log), y: time per evaluation in us (log).
   const double ex_lo = -14, ex_hi = 0;
   double t_lo = 1e300, t_hi = 0;
@@ -188,8 +202,8 @@ void svg_panel(std::ostringstream& os, const WorkPrecisionStudy& s, bool restitu
     os << "<line x1='" << svg_number(x) << "' y1='" << y0 << "' x2='" << svg_number(x) << "' y2='" << y0 + h
        << "' stroke='#ddd'/>\n";
     if (e % 2 == 0) {
-      os << "<text x='" << svg_number(x) << "' y='" << y0 + h + 16 << "' font-size='11' text-anchor='middle'>1e"
-         << e << "</text>\n";
+      os << "<text x='" << svg_number(x) << "' y='" << y0 + h + 16 << "' font-size='11' text-anchor='middle'>1e" << e
+         << "</text>\n";
     }
   }
   for (int e = static_cast<int>(ey_lo); e <= static_cast<int>(ey_hi); ++e) {
@@ -212,15 +226,15 @@ void svg_panel(std::ostringstream& os, const WorkPrecisionStudy& s, bool restitu
       const double err = restitution ? p.max_restitution_error : p.max_duration_error;
       path << (n++ ? " L" : "M") << svg_number(X(err)) << ',' << svg_number(Y(p.mean_time_us));
       marks << "<circle cx='" << svg_number(X(err)) << "' cy='" << svg_number(Y(p.mean_time_us)) << "' r='"
-         << (std::string(series.method) == "master_curve" ? 5 : 3) << "' fill='" << series.colour << "'><title>"
-         << p.method << ' ' << setting_text(p) << ": error " << short_number(err, 3) << ", "
-         << short_number(p.mean_time_us, 3) << " us</title></circle>\n";
+            << (std::string(series.method) == "master_curve" ? 5 : 3) << "' fill='" << series.colour << "'><title>"
+            << p.method << ' ' << setting_text(p) << ": error " << short_number(err, 3) << ", "
+            << short_number(p.mean_time_us, 3) << " us</title></circle>\n";
       const bool label = (p.setting == "rel_tol" && (p.setting_value == 1e-3 || p.setting_value == 1e-12) &&
                           std::string(series.method) == "cvode_adams") ||
                          (p.setting == "steps_per_collision" && (p.setting_value == 10 || p.setting_value == 1e4));
       if (label) {
         marks << "<text x='" << svg_number(X(err) + 5) << "' y='" << svg_number(Y(p.mean_time_us) - 5)
-           << "' font-size='10' fill='" << series.colour << "'>" << setting_text(p) << "</text>\n";
+              << "' font-size='10' fill='" << series.colour << "'>" << setting_text(p) << "</text>\n";
       }
     }
     if (n > 1) {
@@ -230,10 +244,12 @@ void svg_panel(std::ostringstream& os, const WorkPrecisionStudy& s, bool restitu
     }
     os << marks.str();
   }
-  os << "<text x='" << x0 + w / 2 << "' y='" << y0 + h + 34 << "' font-size='12' text-anchor='middle'>relative error in "
-     << (restitution ? "restitution" : "duration") << " (max over beta)</text>\n";
-  os << "<text x='" << x0 - 44 << "' y='" << y0 + h / 2 << "' font-size='12' text-anchor='middle' transform='rotate(-90 "
-     << x0 - 44 << ' ' << y0 + h / 2 << ")'>time per evaluation [us]</text>\n";
+  os << "<text x='" << x0 + w / 2 << "' y='" << y0 + h + 34
+     << "' font-size='12' text-anchor='middle'>relative error in " << (restitution ? "restitution" : "duration")
+     << " (max over beta)</text>\n";
+  os << "<text x='" << x0 - 44 << "' y='" << y0 + h / 2
+     << "' font-size='12' text-anchor='middle' transform='rotate(-90 " << x0 - 44 << ' ' << y0 + h / 2
+     << ")'>time per evaluation [us]</text>\n";
 }
 
 std::string study_svg(const WorkPrecisionStudy& s) {
@@ -245,7 +261,8 @@ std::string study_svg(const WorkPrecisionStudy& s) {
      << "<rect width='100%' height='100%' fill='white'/>\n";
   std::ostringstream betas;
   for (std::size_t i = 0; i < s.options.betas.size(); ++i) betas << (i ? ", " : "") << short_number(s.options.betas[i]);
-  os << "<text x='" << W / 2 << "' y='22' font-size='15' text-anchor='middle'>Work-precision: viscoelastic Hertz collision, "
+  os << "<text x='" << W / 2
+     << "' y='22' font-size='15' text-anchor='middle'>Work-precision: viscoelastic Hertz collision, "
      << to_string(s.options.criterion) << " end, beta in {" << betas.str() << "}</text>\n";
   svg_panel(os, s, true, 70, 50, 400, 340);
   svg_panel(os, s, false, 570, 50, 400, 340);

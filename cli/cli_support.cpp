@@ -149,8 +149,7 @@ MaterialDatabase open_materials_for_writing(const MaterialDbFlags& flags) {
 }
 
 MaterialResolver cli_material_resolver(const MaterialDbFlags& flags) {
-  return database_material_resolver(
-      std::make_shared<const MaterialDatabase>(open_materials_for_reading(flags)));
+  return database_material_resolver(std::make_shared<const MaterialDatabase>(open_materials_for_reading(flags)));
 }
 
 std::string short_number(double value, int digits) {
@@ -203,8 +202,7 @@ void add_uncertainty_options(CLI::App* cmd, int& samples, unsigned long long& se
           },
           "integer >= 0"))
       ->capture_default_str();
-  cmd->add_option("--tolerance", tolerance,
-                  "a condition counts as met within this relative mismatch, in (0, 1)")
+  cmd->add_option("--tolerance", tolerance, "a condition counts as met within this relative mismatch, in (0, 1)")
       ->check(CLI::Validator(
           [](const std::string& text) {
             std::string problem;
@@ -218,8 +216,9 @@ void add_uncertainty_options(CLI::App* cmd, int& samples, unsigned long long& se
 }
 
 std::string criterion_help() {
-  return std::string("end of a collision: force (the contact force returns to zero: the bodies separate) or "
-                     "overlap (the overlap returns to zero); default: the scene's /criterion, else ") +
+  return std::string(
+             "end of a collision: force (the contact force returns to zero: the bodies separate) or "
+             "overlap (the overlap returns to zero); default: the scene's /criterion, else ") +
          to_string(kDefaultEndCriterion);
 }
 

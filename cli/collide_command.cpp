@@ -96,12 +96,10 @@ std::string trajectory_csv(const CollisionReport& report) {
     const char* criterion = to_string(run.result.criterion);
     for (const auto& p : run.trajectory) {
       if (scales) {
-        out << criterion << ',' << p.time * scales->tau0_s << ',' << p.overlap * scales->xi0_m
-            << ',' << p.overlap_rate * scales->impact_speed_m_s << ',' << p.force * scales->force0_n
-            << '\n';
+        out << criterion << ',' << p.time * scales->tau0_s << ',' << p.overlap * scales->xi0_m << ','
+            << p.overlap_rate * scales->impact_speed_m_s << ',' << p.force * scales->force0_n << '\n';
       } else {
-        out << criterion << ',' << p.time << ',' << p.overlap << ',' << p.overlap_rate << ','
-            << p.force << '\n';
+        out << criterion << ',' << p.time << ',' << p.overlap << ',' << p.overlap_rate << ',' << p.force << '\n';
       }
     }
   }
@@ -129,10 +127,9 @@ void print_table(const CollisionReport& report) {
     std::cout << "  effective radius  " << short_number(pair->effective_radius_m) << " m\n"
               << "  effective mass    " << short_number(pair->effective_mass_kg) << " kg\n"
               << "  effective modulus " << short_number(pair->effective_modulus_pa) << " Pa\n"
-              << "  damping A         " << short_number(*pair->damping_s) << " s ("
-              << to_string(pair->damping_rule) << ")\n"
-              << "  xi0 = " << short_number(scales->xi0_m) << " m, tau0 = " << short_number(scales->tau0_s)
-              << " s\n";
+              << "  damping A         " << short_number(*pair->damping_s) << " s (" << to_string(pair->damping_rule)
+              << ")\n"
+              << "  xi0 = " << short_number(scales->xi0_m) << " m, tau0 = " << short_number(scales->tau0_s) << " s\n";
     if (pair->damping_rule == PairDamping::compliance_weighted) {
       std::cout << "  note: the pair's A is the compliance-weighted mean of the two materials' "
                    "values, an approximation (no exact rule exists)\n";

@@ -67,8 +67,9 @@ void check_save_flags(const FitDampingArgs& a, const std::optional<Material>& ma
   const bool saving = a.save || a.save_as;
   if (!saving) return;
   if (!a.material) {
-    throw InputError("--save needs --material NAME: the database row the fitted A belongs to (add a new material "
-                     "first with `grainscale materials add`)");
+    throw InputError(
+        "--save needs --material NAME: the database row the fitted A belongs to (add a new material "
+        "first with `grainscale materials add`)");
   }
   if (has_material_overrides(a)) {
     throw InputError("--save cannot be combined with " + override_flags(a) +
@@ -184,8 +185,8 @@ ojson fit_json(const FitDampingArgs& a, const ContactPair& pair, const std::opti
                     {"database", saved->database},
                     {"damping_s", fit.damping_s},
                     {"damping_source", saved->row.damping_source},
-                    {"previous_damping_s", saved->previous_damping_s ? ojson(*saved->previous_damping_s)
-                                                                      : ojson(nullptr)}};
+                    {"previous_damping_s",
+                     saved->previous_damping_s ? ojson(*saved->previous_damping_s) : ojson(nullptr)}};
   } else {
     doc["saved"] = nullptr;
   }
@@ -209,7 +210,9 @@ void print_fit_table(const FitDampingArgs& a, const ContactPair& pair, const std
               fit.weighted ? "weighted by the stated uncertainties; sigma(A) from them"
                            : "unweighted, no uncertainties given; sigma(A) scaled by sqrt(chi2/dof)");
   std::printf("  material %s: Y = %s Pa, nu = %s, rho = %s kg/m^3; %s\n",
-              material ? ("'" + escape_control_characters(material->name) + "'" + (has_material_overrides(a) ? " with overrides" : "")).c_str()
+              material ? ("'" + escape_control_characters(material->name) + "'" +
+                          (has_material_overrides(a) ? " with overrides" : ""))
+                             .c_str()
                        : "(flags)",
               short_number(elastic.youngs_modulus_pa).c_str(), short_number(elastic.poisson_ratio).c_str(),
               short_number(elastic.density_kg_m3).c_str(),
@@ -312,7 +315,8 @@ void add_fit_damping_command(CLI::App& app) {
   cmd->add_option("--material", args->material,
                   "the material of both bodies, from the materials database (name or alias); --youngs,\n"
                   "--poisson, --density override its values (not with --save)");
-  cmd->add_option("--db", args->db.db, "user materials database (default: $GRAINSCALE_DB, else the XDG data directory)");
+  cmd->add_option("--db", args->db.db,
+                  "user materials database (default: $GRAINSCALE_DB, else the XDG data directory)");
   cmd->add_option("--busy-timeout-ms", args->db.busy_timeout_ms,
                   "how long --save waits for another process's write transaction [ms], in [0, 600000]")
       ->capture_default_str();
@@ -322,8 +326,7 @@ void add_fit_damping_command(CLI::App& app) {
   cmd->add_option("--radius", args->radius, "radius of the sphere [m], > 0")->required();
   cmd->add_option("--radius2", args->radius2, "radius of the partner sphere [m], > 0 (default: --radius)");
   cmd->add_flag("--wall", args->wall, "the partner is a flat wall of the same material (infinite radius and mass)");
-  cmd->add_option("--criterion", args->criterion,
-                  criterion_help() + "; use the same one wherever the fitted A is used")
+  cmd->add_option("--criterion", args->criterion, criterion_help() + "; use the same one wherever the fitted A is used")
       ->check(CLI::IsMember({"overlap", "force"}));
   cmd->add_option("--model", args->model,
                   "how eps(beta) is computed: auto (master curve where it covers beta, error <= 1e-10;\n"

@@ -33,8 +33,8 @@ int finish_standard_output(int exit_code) {
   // The error of a write inside the verb is long gone: one more byte (the output is incomplete
   // anyway) shows the reason, e.g. ENOSPC or EFBIG.
   if (error == 0 && ::write(STDOUT_FILENO, "\n", 1) < 0) error = errno;
-  std::cerr << "grainscale: failed: cannot write standard output: "
-            << (error ? std::strerror(error) : "write error") << '\n';
+  std::cerr << "grainscale: failed: cannot write standard output: " << (error ? std::strerror(error) : "write error")
+            << '\n';
   return exit_code == 0 ? 1 : exit_code;
 }
 
@@ -43,8 +43,8 @@ int finish_standard_output(int exit_code) {
 // and "nan" as numbers, and "" as nothing or 0).
 CLI::Validator strict_value(const std::string& type_name) {
   const bool integer = type_name.find("INT") != std::string::npos;
-  const bool number = integer || type_name.find("FLOAT") != std::string::npos ||
-                      type_name.find("NUMBER") != std::string::npos;
+  const bool number =
+      integer || type_name.find("FLOAT") != std::string::npos || type_name.find("NUMBER") != std::string::npos;
   return CLI::Validator(
       [integer, number](std::string& value) -> std::string {
         std::string problem;

@@ -34,18 +34,18 @@ struct MatchArgs {
 
 void add_match_command(CLI::App& app) {
   auto args = std::make_shared<MatchArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "match",
-      "Substitute search: ranks the database materials (those with a Poisson ratio) as lab\n"
-      "substitutes for the scene's particle material. For each candidate NLopt optimises the scale\n"
-      "variables the scene leaves free (alpha within the lab bounds, lambda without gravity, the\n"
-      "centrifuge factor n within its range) to minimise the sum of squared log-ratios of the\n"
-      "similarity conditions; reports each condition's log-ratio and percent, and the restitution\n"
-      "of the scaled collision against the original's over the impact-speed range.\n"
-      "A candidate without a damping constant is ranked on the rest and flagged 'unchecked'.\n"
-      "Examples: grainscale match examples/steel_spheres.json --top 5\n"
-      "          grainscale match examples/sediment_centrifuge.json --category mineral --json\n"
-      "Scene format (incl. the optional candidates block): docs/scene.md; keys: docs/report.md");
+  CLI::App* cmd =
+      app.add_subcommand("match",
+                         "Substitute search: ranks the database materials (those with a Poisson ratio) as lab\n"
+                         "substitutes for the scene's particle material. For each candidate NLopt optimises the scale\n"
+                         "variables the scene leaves free (alpha within the lab bounds, lambda without gravity, the\n"
+                         "centrifuge factor n within its range) to minimise the sum of squared log-ratios of the\n"
+                         "similarity conditions; reports each condition's log-ratio and percent, and the restitution\n"
+                         "of the scaled collision against the original's over the impact-speed range.\n"
+                         "A candidate without a damping constant is ranked on the rest and flagged 'unchecked'.\n"
+                         "Examples: grainscale match examples/steel_spheres.json --top 5\n"
+                         "          grainscale match examples/sediment_centrifuge.json --category mineral --json\n"
+                         "Scene format (incl. the optional candidates block): docs/scene.md; keys: docs/report.md");
   cmd->add_option("scene", args->scene_path, "scene file (JSON, docs/scene.md)")->required();
   cmd->add_option("--top", args->top, "how many candidates to print, in [1, 1000]")->capture_default_str();
   cmd->add_option("--category", args->category,

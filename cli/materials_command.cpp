@@ -22,7 +22,6 @@
 namespace grainscale::cli {
 namespace {
 
-
 struct ListArgs {
   std::optional<std::string> category;
   std::string origin = "all";
@@ -71,7 +70,6 @@ std::optional<MaterialOrigin> origin_of(const std::string& s) {
   if (s == "user") return MaterialOrigin::user;
   return std::nullopt;
 }
-
 
 std::string or_dash(const std::optional<double>& v, int digits = 6) {
   return v ? short_number(*v, digits) : std::string("-");
@@ -125,7 +123,9 @@ void run_show(const MaterialsArgs& a) {
     std::cout << material_details_json(m, measured) << '\n';
     return;
   }
-  auto line = [](const char* label, const std::string& value) { std::printf("  %-22s %s\n", label, safe(value).c_str()); };
+  auto line = [](const char* label, const std::string& value) {
+    std::printf("  %-22s %s\n", label, safe(value).c_str());
+  };
   auto quantity = [](const std::optional<double>& v, const char* unit) {
     return v ? short_number(*v) + (*unit ? " " : "") + unit : std::string("unknown");
   };
@@ -138,7 +138,7 @@ void run_show(const MaterialsArgs& a) {
   line("Poisson ratio nu", quantity(m.poisson_ratio, ""));
   line("density rho", quantity(m.density_kg_m3, "kg/m^3"));
   line("K = Y/(rho(1-nu^2))", m.elastic_constant_m2_s2() ? quantity(m.elastic_constant_m2_s2(), "m^2/s^2")
-                                                           : std::string("unknown (no Poisson ratio)"));
+                                                         : std::string("unknown (no Poisson ratio)"));
   line("source (Y, nu, rho)", m.source);
   line("damping A", quantity(m.damping_s, "s") +
                         (m.damping_uncertainty_s ? " +/- " + quantity(m.damping_uncertainty_s, "s") : std::string()) +
@@ -157,9 +157,10 @@ void run_show(const MaterialsArgs& a) {
     line("restitution e", "unknown");
   }
   if (!m.restitution_source.empty()) line("  source", m.restitution_source);
-  line("yield strength", quantity(m.yield_strength_pa, "Pa") +
-                             (m.yield_strength_uncertainty_pa ? " +/- " + quantity(m.yield_strength_uncertainty_pa, "Pa")
-                                                              : std::string()));
+  line("yield strength",
+       quantity(m.yield_strength_pa, "Pa") + (m.yield_strength_uncertainty_pa
+                                                  ? " +/- " + quantity(m.yield_strength_uncertainty_pa, "Pa")
+                                                  : std::string()));
   if (!m.yield_strength_source.empty()) line("  source", m.yield_strength_source);
   line("notes", text(m.notes));
   std::size_t fittable = 0;
@@ -167,8 +168,9 @@ void run_show(const MaterialsArgs& a) {
   std::printf("  restitution measurements: %zu (%zu with impact speed and radius, which a damping fit needs)\n",
               measured.size(), fittable);
   for (const RestitutionRecord& r : measured) {
-    const std::string against = r.counterpart_kind == "same" ? "an equal sphere" :
-                                r.counterpart_kind == "wall" ? "a wall of " + r.counterpart : "a sphere of " + r.counterpart;
+    const std::string against = r.counterpart_kind == "same"   ? "an equal sphere"
+                                : r.counterpart_kind == "wall" ? "a wall of " + r.counterpart
+                                                               : "a sphere of " + r.counterpart;
     std::printf("    e = %s%s on %s, speed %s, radius %s  %s\n      %s\n", short_number(r.restitution).c_str(),
                 r.restitution_uncertainty ? (" +/- " + short_number(*r.restitution_uncertainty)).c_str() : "",
                 safe(against).c_str(), quantity(r.impact_speed_m_s, "m/s").c_str(), quantity(r.radius_m, "m").c_str(),
@@ -191,14 +193,14 @@ void run_search(const MaterialsArgs& a) {
   if (s.tolerance) require_positive("--tolerance", *s.tolerance, "");
   if (s.top < 1) throw InputError("--top = " + std::to_string(s.top) + " is out of range: must be >= 1");
   const MaterialDatabase db = open_materials_for_reading(a.db);
-  const auto matches =
-      db.search_by_elastic_constant(*s.elastic_constant, s.tolerance, static_cast<std::size_t>(s.top));
+  const auto matches = db.search_by_elastic_constant(*s.elastic_constant, s.tolerance, static_cast<std::size_t>(s.top));
   const std::vector<std::string> skipped = materials_without_poisson_ratio(db);
   if (s.json) {
     std::cout << elastic_search_json(*s.elastic_constant, s.tolerance, matches, skipped) << '\n';
     return;
   }
-  std::printf("Materials closest to K = %s m^2/s^2, ranked by |ln(K / K_target)|", short_number(*s.elastic_constant).c_str());
+  std::printf("Materials closest to K = %s m^2/s^2, ranked by |ln(K / K_target)|",
+              short_number(*s.elastic_constant).c_str());
   if (s.tolerance) std::printf(", within a factor %s", short_number(1.0 + *s.tolerance).c_str());
   std::printf("\n");
   std::vector<Material> names;
@@ -228,25 +230,25 @@ bool is_word_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) |
 
 // The library names fields (youngs_modulus_pa); the user typed flags (--youngs).
 std::string fields_to_flags(std::string message) {
-  static const std::vector<std::pair<std::string, std::string>> map{
-      {"name", "--name"},
-      {"aliases", "--aliases"},
-      {"category", "--category"},
-      {"youngs_modulus_pa", "--youngs"},
-      {"poisson_ratio", "--poisson"},
-      {"density_kg_m3", "--density"},
-      {"damping_s", "--damping"},
-      {"damping_source", "--damping-source"},
-      {"friction", "--friction"},
-      {"friction_source", "--friction-source"},
-      {"surface_energy_j_m2", "--surface-energy"},
-      {"surface_energy_source", "--surface-energy-source"},
-      {"restitution", "--restitution"},
-      {"restitution_speed_m_s", "--restitution-speed"},
-      {"restitution_radius_m", "--restitution-radius"},
-      {"restitution_source", "--restitution-source"},
-      {"source", "--source"},
-      {"notes", "--notes"}};
+  static const std::vector<std::pair<std::string, std::string>> map{{"name", "--name"},
+                                                                    {"aliases", "--aliases"},
+                                                                    {"category", "--category"},
+                                                                    {"youngs_modulus_pa", "--youngs"},
+                                                                    {"poisson_ratio", "--poisson"},
+                                                                    {"density_kg_m3", "--density"},
+                                                                    {"damping_s", "--damping"},
+                                                                    {"damping_source", "--damping-source"},
+                                                                    {"friction", "--friction"},
+                                                                    {"friction_source", "--friction-source"},
+                                                                    {"surface_energy_j_m2", "--surface-energy"},
+                                                                    {"surface_energy_source",
+                                                                     "--surface-energy-source"},
+                                                                    {"restitution", "--restitution"},
+                                                                    {"restitution_speed_m_s", "--restitution-speed"},
+                                                                    {"restitution_radius_m", "--restitution-radius"},
+                                                                    {"restitution_source", "--restitution-source"},
+                                                                    {"source", "--source"},
+                                                                    {"notes", "--notes"}};
   // Field names sit before the first ':' or quote (values are quoted): the leading word, and
   // column names (they contain '_') such as in "damping_s is set but damping_source is empty".
   const std::size_t limit = std::min({message.find('\''), message.find(':'), message.size()});
@@ -354,13 +356,13 @@ std::string category_help() {
 
 void add_materials_command(CLI::App& app) {
   auto args = std::make_shared<MaterialsArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "materials",
-      "The materials database: the shipped table (built into grainscale, read-only) plus your own\n"
-      "additions in a user database (--db PATH, else $GRAINSCALE_DB, else\n"
-      "$XDG_DATA_HOME/grainscale/materials.db or ~/.local/share/grainscale/materials.db).\n"
-      "Examples: grainscale materials show plexiglass\n"
-      "          grainscale materials search --elastic-constant 2.92e6");
+  CLI::App* cmd =
+      app.add_subcommand("materials",
+                         "The materials database: the shipped table (built into grainscale, read-only) plus your own\n"
+                         "additions in a user database (--db PATH, else $GRAINSCALE_DB, else\n"
+                         "$XDG_DATA_HOME/grainscale/materials.db or ~/.local/share/grainscale/materials.db).\n"
+                         "Examples: grainscale materials show plexiglass\n"
+                         "          grainscale materials search --elastic-constant 2.92e6");
   cmd->require_subcommand(1);
   // Unknown options of a subcommand fall through to this level, so --db works in any position.
   cmd->fallthrough();
@@ -432,20 +434,21 @@ void add_materials_command(CLI::App& app) {
       "file (as written by export --format json) to the user database, in one transaction: one\n"
       "invalid row imports nothing, and the error names the row and the field.");
   import->add_option("file", args->import_file, "FILE.csv or FILE.json")->required();
-  import->callback([args] { run_import(*args); });
+  import->callback([args] { run_import(*args);
+});
 
-  CLI::App* exported = cmd->add_subcommand("export", "Write materials as CSV (importable) or JSON, to stdout or a file.");
-  exported->add_option("--format", args->exported.format, "csv or json")
-      ->check(CLI::IsMember({"csv", "json"}))
-      ->capture_default_str();
-  exported->add_option("--origin", args->exported.origin, "all, shipped or user rows")
-      ->check(CLI::IsMember({"all", "shipped", "user"}))
-      ->capture_default_str();
-  exported->add_option("--output", args->exported.output,
-                       "write to this file instead of stdout (atomically: a failed write leaves no partial\n"
-                       "file); an existing file is refused unless --force is given");
-  exported->add_flag("--force", args->exported.force, "replace an existing --output file");
-  exported->callback([args] { run_export(*args); });
-}
+CLI::App* exported = cmd->add_subcommand("export", "Write materials as CSV (importable) or JSON, to stdout or a file.");
+exported->add_option("--format", args->exported.format, "csv or json")
+    ->check(CLI::IsMember({"csv", "json"}))
+    ->capture_default_str();
+exported->add_option("--origin", args->exported.origin, "all, shipped or user rows")
+    ->check(CLI::IsMember({"all", "shipped", "user"}))
+    ->capture_default_str();
+exported->add_option("--output", args->exported.output,
+                     "write to this file instead of stdout (atomically: a failed write leaves no partial\n"
+                     "file); an existing file is refused unless --force is given");
+exported->add_flag("--force", args->exported.force, "replace an existing --output file");
+exported->callback([args] { run_export(*args); });
+}  // namespace grainscale::cli
 
 }  // namespace grainscale::cli

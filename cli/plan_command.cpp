@@ -49,7 +49,8 @@ void run_plan(const PlanArgs& a) {
   require_top(a.top);
   require_category(a.category);
   if (a.frames < 1 || a.frames > 1000) {
-    throw InputError("--frames-per-collision = " + std::to_string(a.frames) + " is out of range: must lie in [1, 1000]");
+    throw InputError("--frames-per-collision = " + std::to_string(a.frames) +
+                     " is out of range: must lie in [1, 1000]");
   }
   if (a.output) {
     if (a.output->empty()) throw InputError("--output = \"\" is not a file name");

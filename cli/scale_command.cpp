@@ -101,8 +101,8 @@ Scene scene_from_flags(const ScaleArgs& a) {
   if (!a.speeds.empty()) {
     if (a.speeds.size() > 2) throw InputError("--speed takes one or two values (min, max) in m/s");
     for (double g : a.speeds) require_positive("--speed", g, "m/s");
-    s.impact_speeds = SpeedRange{std::min(a.speeds.front(), a.speeds.back()),
-                                 std::max(a.speeds.front(), a.speeds.back())};
+    s.impact_speeds =
+        SpeedRange{std::min(a.speeds.front(), a.speeds.back()), std::max(a.speeds.front(), a.speeds.back())};
   }
   s.lab.alpha = a.alpha;
   return s;
@@ -114,19 +114,19 @@ void write_table(std::ostream& out, const Scene& scene, const SimilarityReport& 
   for (Effect e : r.effects) out << ' ' << to_string(e);
   out << "\nend criterion: " << to_string(r.criterion) << "\n\nscale variables\n";
   for (const ScaleVariable* v : {&r.scale.alpha, &r.scale.time_factor, &r.scale.centrifuge_factor}) {
-    out << "  " << std::left << std::setw(18) << v->name << std::setw(14) << n(v->value)
-              << std::setw(16) << to_string(v->status) << v->reason << '\n';
+    out << "  " << std::left << std::setw(18) << v->name << std::setw(14) << n(v->value) << std::setw(16)
+        << to_string(v->status) << v->reason << '\n';
   }
   out << "\nconditions                                      original      required      condition\n";
   for (const Condition& c : r.conditions) {
     const std::string label = c.subject + " " + to_string(c.property);
-    out << "  " << std::left << std::setw(46) << label << std::setw(14) << n(c.original_value)
-              << std::setw(14) << n(c.required_value) << c.formula << '\n';
+    out << "  " << std::left << std::setw(46) << label << std::setw(14) << n(c.original_value) << std::setw(14)
+        << n(c.required_value) << c.formula << '\n';
     if (c.property == Property::elastic_constant) {
       const SceneMaterial& m = c.subject == "wall" ? *scene.wall : scene.particles;
       out << "  " << std::setw(46) << (c.subject + " Y/(1-nu^2) [Pa], same density") << std::setw(14)
-                << n(c.original_value * m.density_kg_m3) << std::setw(14) << n(c.required_value * m.density_kg_m3)
-                << "K rho\n";
+          << n(c.original_value * m.density_kg_m3) << std::setw(14) << n(c.required_value * m.density_kg_m3)
+          << "K rho\n";
     }
   }
   if (!r.lengths.empty()) {
@@ -146,10 +146,9 @@ void write_table(std::ostream& out, const Scene& scene, const SimilarityReport& 
   if (!r.naive.collisions.empty()) {
     out << "  pair                speed [m/s]  beta        restitution  scaled eps   naive beta  naive eps\n";
     for (const CollisionComparison& c : r.naive.collisions) {
-      out << "  " << std::left << std::setw(20) << c.pair << std::setw(13) << n(c.impact_speed_m_s)
-                << std::setw(12) << n(c.original.beta) << std::setw(13) << n(c.original.restitution)
-                << std::setw(13) << n(c.scaled.restitution) << std::setw(12) << n(c.naive.beta)
-                << n(c.naive.restitution) << '\n';
+      out << "  " << std::left << std::setw(20) << c.pair << std::setw(13) << n(c.impact_speed_m_s) << std::setw(12)
+          << n(c.original.beta) << std::setw(13) << n(c.original.restitution) << std::setw(13)
+          << n(c.scaled.restitution) << std::setw(12) << n(c.naive.beta) << n(c.naive.restitution) << '\n';
     }
   }
   if (!r.naive.note.empty()) out << "  " << r.naive.note << '\n';
@@ -167,8 +166,9 @@ void run_scale(const ScaleArgs& a) {
   Scene scene;
   if (!a.scene_path.empty()) {
     if (any_material_flag(a)) {
-      throw InputError("material and geometry flags (--material, --youngs, --radius, --time, ...) "
-                       "cannot be combined with a scene file: edit the scene instead");
+      throw InputError(
+          "material and geometry flags (--material, --youngs, --radius, --time, ...) "
+          "cannot be combined with a scene file: edit the scene instead");
     }
     scene = load_scene(a.scene_path, cli_material_resolver(a.db));
   } else {

@@ -193,8 +193,8 @@ std::string svg_plot(const std::string& title, const std::vector<CaseResult>& re
     for (std::size_t k = 0; k < r.profile.height_m.size(); ++k) {  // error bars
       if (r.profile.height_m[k] > hmax) break;
       const double p = r.profile.packing_fraction[k], e = r.profile.error[k];
-      s << "<line x1=\"" << X(r.profile.height_m[k]) << "\" y1=\"" << Y(p - e) << "\" x2=\""
-        << X(r.profile.height_m[k]) << "\" y2=\"" << Y(p + e) << "\" stroke=\"" << c << "\"/>\n";
+      s << "<line x1=\"" << X(r.profile.height_m[k]) << "\" y1=\"" << Y(p - e) << "\" x2=\"" << X(r.profile.height_m[k])
+        << "\" y2=\"" << Y(p + e) << "\" stroke=\"" << c << "\"/>\n";
     }
     const double ly = top + 15 + 20 * i;
     s << "<line x1=\"" << left + pw + 15 << "\" y1=\"" << ly << "\" x2=\"" << left + pw + 45 << "\" y2=\"" << ly
@@ -251,7 +251,8 @@ ReferenceRuns read_export_outputs(const std::string& dir) {
   } catch (const nlohmann::json::exception& e) {
     throw bad(manifest + ": not valid JSON (" + e.what() + ")");
   }
-  if (!doc.is_object() || !doc.contains("decks") || !doc["decks"].is_array()) throw bad(manifest + ": /decks is missing");
+  if (!doc.is_object() || !doc.contains("decks") || !doc["decks"].is_array())
+    throw bad(manifest + ": /decks is missing");
   ReferenceRuns ref;
   ref.path = dir;
   for (const nlohmann::json& d : doc["decks"]) {
@@ -265,9 +266,11 @@ ReferenceRuns read_export_outputs(const std::string& dir) {
         const std::string profile = dir + "/" + z.at("sub").get<std::string>() + "/" + kDeckProfile;
         std::error_code ec;
         if (!std::filesystem::exists(profile, ec)) {
-          throw bad(profile + " is missing: run_all.sh has not finished this deck (or its outputs were not copied back)");
+          throw bad(profile +
+                    " is missing: run_all.sh has not finished this deck (or its outputs were not copied back)");
         }
-        profiles.push_back(average_profile(read_profile_blocks(profile), from_step, bin, 1.0 / alpha, time_factor / alpha));
+        profiles.push_back(
+            average_profile(read_profile_blocks(profile), from_step, bin, 1.0 / alpha, time_factor / alpha));
       }
       if (profiles.empty()) throw bad(manifest + ": a deck without seeds");
       ref.profiles.emplace_back(d.at("case").get<std::string>(),
@@ -304,23 +307,28 @@ ReferenceRuns read_reference_runs(const std::string& path) {
     return InputError("--compare-with = " + path + ": " + where + " " + what +
                       " (expected the output of grainscale simulate --json)");
   };
-  if (!doc.is_object() || !doc.contains("runs") || !doc["runs"].is_array()) throw bad("/runs", "is missing or not an array");
+  if (!doc.is_object() || !doc.contains("runs") || !doc["runs"].is_array())
+    throw bad("/runs", "is missing or not an array");
   ReferenceRuns ref;
   ref.path = path;
   if (doc.contains("ranks") && doc["ranks"].is_number_integer()) ref.ranks = doc["ranks"].get<int>();
   for (std::size_t i = 0; i < doc["runs"].size(); ++i) {
     const nlohmann::json& run = doc["runs"][i];
     const std::string where = "/runs/" + std::to_string(i);
-    if (!run.is_object() || !run.contains("case") || !run["case"].is_string()) throw bad(where + "/case", "is missing or not a string");
-    if (!run.contains("profile") || !run["profile"].is_object()) throw bad(where + "/profile", "is missing or not an object");
+    if (!run.is_object() || !run.contains("case") || !run["case"].is_string())
+      throw bad(where + "/case", "is missing or not a string");
+    if (!run.contains("profile") || !run["profile"].is_object())
+      throw bad(where + "/profile", "is missing or not an object");
     DensityProfile p;
-    const std::pair<const char*, std::vector<double>*> columns[] = {
-        {"height_m", &p.height_m}, {"packing_fraction", &p.packing_fraction}, {"error", &p.error}};
+    const std::pair<const char*, std::vector<double>*> columns[] = {{"height_m", &p.height_m},
+                                                                    {"packing_fraction", &p.packing_fraction},
+                                                                    {"error", &p.error}};
     for (const auto& [key, column] : columns) {
       const nlohmann::json& v = run["profile"].value(key, nlohmann::json());
       if (!v.is_array()) throw bad(where + "/profile/" + key, "is missing or not an array");
       for (std::size_t k = 0; k < v.size(); ++k) {
-        if (!v[k].is_number() || !std::isfinite(v[k].get<double>()) || (column != &p.height_m && v[k].get<double>() < 0)) {
+        if (!v[k].is_number() || !std::isfinite(v[k].get<double>()) ||
+            (column != &p.height_m && v[k].get<double>() < 0)) {
           throw bad(where + "/profile/" + key + "/" + std::to_string(k), "is not a finite number >= 0");
         }
         column->push_back(v[k].get<double>());
@@ -469,8 +477,7 @@ void run_simulate(const SimulateArgs& a) {
     runner.validate();  // the library's bound; cli/main.cpp names --ranks
   }
   const std::string name = scene.name.empty() ? "scene" : scene.name;
-  std::vector<Case> cases =
-      cases_of(a, a.alphas.empty() && a.cases.empty() ? scene_alpha(scene, a.scene) : 1.0);
+  std::vector<Case> cases = cases_of(a, a.alphas.empty() && a.cases.empty() ? scene_alpha(scene, a.scene) : 1.0);
   const bool export_only = !a.export_dir.empty();
   std::optional<ReferenceRuns> reference;
   if (!a.compare_with.empty()) {
@@ -512,8 +519,9 @@ void run_simulate(const SimulateArgs& a) {
     if (lmp_path.empty()) lmp_path = find_executable(a.lmp);
     if (!lmp_path.empty()) local = detect_lammps_version(lmp_path);
   }
-  setup.run.lammps_version =
-      given ? *given : local ? *local : LammpsVersion{0, "unknown (no '" + a.lmp + "' found; newest known semantics)"};
+  setup.run.lammps_version = given   ? *given
+                             : local ? *local
+                                     : LammpsVersion{0, "unknown (no '" + a.lmp + "' found; newest known semantics)"};
   write_deck(LammpsDeck{}, root);  // creates the directory (empty deck files are overwritten below)
   std::remove((root + "/" + kDeckInput).c_str());
   std::remove((root + "/" + kDeckData).c_str());
@@ -559,8 +567,11 @@ void run_simulate(const SimulateArgs& a) {
     std::string script = "#!/bin/sh\n# Runs every deck of this export; each writes " + std::string(kDeckProfile) +
                          " into its directory. First the self-check decks (" + kSelfCheckDir +
                          "/): on a mismatch\n# nothing else runs (exit 3). MPIRUN (default: mpirun -np " +
-                         std::to_string(a.ranks) + ") and LMP (default: lmp) choose the commands.\n"
-                         "# Decks written for LAMMPS " + setup.run.lammps_version.text + ".\n"
+                         std::to_string(a.ranks) +
+                         ") and LMP (default: lmp) choose the commands.\n"
+                         "# Decks written for LAMMPS " +
+                         setup.run.lammps_version.text +
+                         ".\n"
                          "set -e\ncd \"$(dirname \"$0\")\"\nLMP=${LMP:-lmp}\nRUN=${MPIRUN:-mpirun -np " +
                          std::to_string(a.ranks) + "}\n";
     for (const CaseResult& r : results) {
@@ -589,8 +600,8 @@ void run_simulate(const SimulateArgs& a) {
       for (const CaseResult& r : results) {
         nlohmann::json seeds = nlohmann::json::array();
         for (const Realisation& z : r.realisations) {
-          seeds.push_back({{"seed", z.seed},
-                           {"sub", dir_name(r.spec) + (a.seeds == 1 ? "" : "/seed_" + std::to_string(z.seed))}});
+          seeds.push_back(
+              {{"seed", z.seed}, {"sub", dir_name(r.spec) + (a.seeds == 1 ? "" : "/seed_" + std::to_string(z.seed))}});
         }
         manifest["decks"].push_back({{"case", r.spec.label},
                                      {"alpha", r.spec.original ? 1.0 : r.spec.alpha},
@@ -626,8 +637,8 @@ void run_simulate(const SimulateArgs& a) {
       }
       print_json(doc);
     } else {
-      std::cout << "Exported " << results.size() << " LAMMPS decks to " << root << " (run_all.sh runs them; end criterion "
-                << to_string(setup.run.criterion) << "):\n"
+      std::cout << "Exported " << results.size() << " LAMMPS decks to " << root
+                << " (run_all.sh runs them; end criterion " << to_string(setup.run.criterion) << "):\n"
                 << "  written for LAMMPS " << setup.run.lammps_version.text << ": "
                 << wall_modulus_rule(setup.run.lammps_version).description << "\n"
                 << "  run_all.sh first runs the self-check decks in " << root << "/" << kSelfCheckDir << "/\n";
@@ -651,9 +662,10 @@ void run_simulate(const SimulateArgs& a) {
     std::vector<DensityProfile> profiles;
     for (std::size_t k = 0; k < r.realisations.size(); ++k) {
       Realisation& z = r.realisations[k];
-      const std::string label = r.spec.label + (a.seeds == 1 ? "" : ", seed " + std::to_string(z.seed) + " (" +
-                                                                     std::to_string(k + 1) + "/" +
-                                                                     std::to_string(a.seeds) + ")");
+      const std::string label =
+          r.spec.label + (a.seeds == 1 ? ""
+                                       : ", seed " + std::to_string(z.seed) + " (" + std::to_string(k + 1) + "/" +
+                                             std::to_string(a.seeds) + ")");
       int last_decile = -1;
       runner.progress = [&](double f) {
         const int decile = static_cast<int>(f * 10.0);
@@ -677,7 +689,8 @@ void run_simulate(const SimulateArgs& a) {
   }
   const CaseResult& original = results.front();
   std::vector<ProfileComparison> comparisons;
-  for (std::size_t i = 1; i < results.size(); ++i) comparisons.push_back(compare_profiles(results[i].profile, original.profile));
+  for (std::size_t i = 1; i < results.size(); ++i)
+    comparisons.push_back(compare_profiles(results[i].profile, original.profile));
   // Against --compare-with, case by case (nullopt: the reference has no such case).
   std::vector<std::optional<ProfileComparison>> vs_reference(results.size());
   if (reference) {
@@ -731,16 +744,17 @@ void run_simulate(const SimulateArgs& a) {
       j["blocks_averaged"] = r.profile.blocks;
       j["realisations"] = nlohmann::json::array();
       for (const Realisation& z : r.realisations) {
-        j["realisations"].push_back({{"seed", z.seed},
-                                     {"dir", z.dir},
-                                     {"wall_time_s", z.run.wall_time_s},
-                                     {"profile", {{"packing_fraction", z.profile.packing_fraction},
-                                                  {"error", z.profile.error}}}});
+        j["realisations"].push_back(
+            {{"seed", z.seed},
+             {"dir", z.dir},
+             {"wall_time_s", z.run.wall_time_s},
+             {"profile", {{"packing_fraction", z.profile.packing_fraction}, {"error", z.profile.error}}}});
       }
       j["profile"] = {{"height_m", r.profile.height_m},
                       {"packing_fraction", r.profile.packing_fraction},
                       {"error", r.profile.error}};
-      j["mean_height_m"] = {{"drift", r.profile.mean_height_drift_m}, {"drift_error", r.profile.mean_height_drift_error_m}};
+      j["mean_height_m"] = {{"drift", r.profile.mean_height_drift_m},
+                            {"drift_error", r.profile.mean_height_drift_error_m}};
       j["flow_speed_m_s"] = {{"blocks", r.profile.block_flow_speed_m_s},
                              {"drift", r.profile.flow_speed_drift_m_s},
                              {"drift_error", r.profile.flow_speed_drift_error_m_s}};
@@ -753,8 +767,8 @@ void run_simulate(const SimulateArgs& a) {
     return;
   }
   std::cout << "Scaling verified by simulation (LAMMPS, " << a.ranks << " rank(s)"
-            << (a.seeds > 1 ? ", " + std::to_string(a.seeds) + " seeds per case" : std::string()) << "): "
-            << escape_control_characters(name) << "\nend criterion: " << to_string(setup.run.criterion) << "\n"
+            << (a.seeds > 1 ? ", " + std::to_string(a.seeds) + " seeds per case" : std::string())
+            << "): " << escape_control_characters(name) << "\nend criterion: " << to_string(setup.run.criterion) << "\n"
             << "Profiles: packing fraction against height / alpha; differences against the original with\n"
             << (a.seeds > 1 ? "the statistical error from the scatter between the seeds' runs.\n\n"
                             : "the statistical error of block averages (one run; --seeds N for independent runs).\n\n");
@@ -762,8 +776,8 @@ void run_simulate(const SimulateArgs& a) {
               "err@max", "rms d", "rms err", "chi2/bin", "v drift", "agree");
   for (std::size_t i = 0; i < results.size(); ++i) {
     const CaseResult& r = results[i];
-    const std::string drift = short_number(r.profile.flow_speed_drift_m_s, 2) + "+-" +
-                              short_number(r.profile.flow_speed_drift_error_m_s, 1);
+    const std::string drift =
+        short_number(r.profile.flow_speed_drift_m_s, 2) + "+-" + short_number(r.profile.flow_speed_drift_error_m_s, 1);
     if (i == 0) {
       std::printf("  %-20s %8d %12.1f %9s %10s %10s %10s %10s %9s %7s\n", r.spec.label.c_str(), r.profile.blocks,
                   r.run.wall_time_s, "-", "-", "-", "-", "-", drift.c_str(), "-");
@@ -776,7 +790,8 @@ void run_simulate(const SimulateArgs& a) {
   }
   if (reference) {
     std::cout << "\n  Against " << reference->path
-              << (reference->ranks > 0 ? " (" + std::to_string(reference->ranks) + " rank(s))" : std::string(" (an export's outputs)"))
+              << (reference->ranks > 0 ? " (" + std::to_string(reference->ranks) + " rank(s))"
+                                       : std::string(" (an export's outputs)"))
               << ", case by case:\n";
     std::printf("  %-20s %8s %9s %10s %10s %10s %10s %7s\n", "case", "blocks", "max |d|", "err@max", "rms d", "rms err",
                 "chi2/bin", "agree");
@@ -788,8 +803,8 @@ void run_simulate(const SimulateArgs& a) {
                   c.chi2_per_bin, c.agree ? "yes" : "NO");
     }
   }
-  std::cout << "\n  LAMMPS " << setup.run.lammps_version.text << ": " << wall_modulus_rule(setup.run.lammps_version).description
-            << "\n";
+  std::cout << "\n  LAMMPS " << setup.run.lammps_version.text << ": "
+            << wall_modulus_rule(setup.run.lammps_version).description << "\n";
   for (const CaseResult& r : results) {
     double worst = 0.0;
     for (const SelfCheckResult& c : r.self_check_results) {

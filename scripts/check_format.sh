@@ -2,7 +2,7 @@
 # Formatting check: clang-format --dry-run --Werror (the style in .clang-format) over every tracked
 # C++ file (*.cpp, *.hpp, *.h, *.cpp.in, *.hpp.in). Exits 1 naming each file that is not formatted,
 # 0 when all are. CLANG_FORMAT selects the binary (default: clang-format; Debian 12: 14.0.6).
-# Not yet a stage of .ci/run: the tree is reformatted in one commit first.
+# A stage of .ci/run (after set-up, which installs clang-format).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 clang_format=${CLANG_FORMAT:-clang-format}

@@ -109,14 +109,17 @@ WorkPrecisionReference make_reference(const WorkPrecisionOptions& o) {
     ref.duration.push_back(r.duration);
     const CollisionResult c = other.solve(beta, o.criterion);
     if (c.ended) {
-      ref.cross_check_restitution = std::max(ref.cross_check_restitution, relative_difference(c.restitution, r.restitution));
+      ref.cross_check_restitution =
+          std::max(ref.cross_check_restitution, relative_difference(c.restitution, r.restitution));
       ref.cross_check_duration = std::max(ref.cross_check_duration, relative_difference(c.duration, r.duration));
     }
-    const IntegrationMethod second = r.method == IntegrationMethod::bdf ? IntegrationMethod::adams : IntegrationMethod::bdf;
+    const IntegrationMethod second =
+        r.method == IntegrationMethod::bdf ? IntegrationMethod::adams : IntegrationMethod::bdf;
     if (!(second == IntegrationMethod::adams && o.criterion == EndCriterion::overlap && beta >= 100.0)) {
       const auto s = detail::reference_collision(beta, o.criterion, 1.1e-14, second);
       if (s.ended) {
-        ref.cross_check_restitution = std::max(ref.cross_check_restitution, relative_difference(s.restitution, r.restitution));
+        ref.cross_check_restitution =
+            std::max(ref.cross_check_restitution, relative_difference(s.restitution, r.restitution));
         ref.cross_check_duration = std::max(ref.cross_check_duration, relative_difference(s.duration, r.duration));
       }
     }
@@ -126,7 +129,8 @@ WorkPrecisionReference make_reference(const WorkPrecisionOptions& o) {
       for (std::size_t i = 0; i < o.betas.size(); ++i) {
         if (row.beta != o.betas[i]) continue;
         ++ref.table_rows_matched;
-        ref.table_restitution = std::max(ref.table_restitution, relative_difference(row.restitution, ref.restitution[i]));
+        ref.table_restitution =
+            std::max(ref.table_restitution, relative_difference(row.restitution, ref.restitution[i]));
         ref.table_duration = std::max(ref.table_duration, relative_difference(row.duration, ref.duration[i]));
       }
     }
@@ -222,12 +226,11 @@ WorkPrecisionStudy run_work_precision(const WorkPrecisionOptions& options,
     return s;
   };
 
-  const std::pair<const char*, IntegrationMethod> cvode_methods[] = {
-      {"cvode_adams", IntegrationMethod::adams},
-      {"cvode_bdf", IntegrationMethod::bdf},
-      {"cvode_automatic", IntegrationMethod::automatic},
-      {"arkode_erk", IntegrationMethod::erk},
-      {"rk_table", IntegrationMethod::rk_table}};
+  const std::pair<const char*, IntegrationMethod> cvode_methods[] = {{"cvode_adams", IntegrationMethod::adams},
+                                                                     {"cvode_bdf", IntegrationMethod::bdf},
+                                                                     {"cvode_automatic", IntegrationMethod::automatic},
+                                                                     {"arkode_erk", IntegrationMethod::erk},
+                                                                     {"rk_table", IntegrationMethod::rk_table}};
   for (const auto& [name, method] : cvode_methods) {
     for (double rel_tol : options.rel_tols) {
       WorkPrecisionPoint p = make_point(name, "rel_tol", rel_tol);

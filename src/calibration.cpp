@@ -132,9 +132,9 @@ Minimum minimise(Chi2& chi2, double theta_lo, double theta_hi, const DampingFitO
     }
   }
   if (!std::isfinite(best.chi2)) {
-    throw SolverError("fit-damping: restitution could not be computed anywhere between A = " +
-                      format_number(std::exp(theta_lo)) + " and " + format_number(std::exp(theta_hi)) +
-                      " s: " + chi2.last_failure());
+    throw SolverError(
+        "fit-damping: restitution could not be computed anywhere between A = " + format_number(std::exp(theta_lo)) +
+        " and " + format_number(std::exp(theta_hi)) + " s: " + chi2.last_failure());
   }
   const double lo = best_k == 0 ? theta_lo : theta_lo + (best_k - 1) * step;
   const double hi = best_k == intervals ? theta_hi : std::min(theta_hi, theta_lo + (best_k + 1) * step);
@@ -237,11 +237,11 @@ DampingFitResult fit_damping(const Body& a, const Body& b, const std::vector<Res
   r.criterion = options.criterion;
   r.weighted = weighted;
   const double g_max = max_speed(data);
-  r.min_damping_s = options.min_damping_s.value_or(
-      damping_for_beta(DampingFitOptions::default_min_beta, kappa_over_mass, g_max));
+  r.min_damping_s =
+      options.min_damping_s.value_or(damping_for_beta(DampingFitOptions::default_min_beta, kappa_over_mass, g_max));
   // Just inside the table, so that exp(ln A) round-off never steps beyond it.
-  r.max_damping_s = options.max_damping_s.value_or(
-      damping_for_beta(master_curve_beta_max() * (1.0 - 1e-9), kappa_over_mass, g_max));
+  r.max_damping_s =
+      options.max_damping_s.value_or(damping_for_beta(master_curve_beta_max() * (1.0 - 1e-9), kappa_over_mass, g_max));
   if (!(r.min_damping_s < r.max_damping_s)) {
     throw InputError("min_damping_s = " + format_number(r.min_damping_s) + " s is out of range: must be below " +
                      "max_damping_s = " + format_number(r.max_damping_s) + " s");

@@ -118,8 +118,7 @@ std::vector<RestitutionMeasurement> parse_restitution_csv(const std::string& tex
                        (numeric ? "column " + std::to_string(c + 1) + " is " + quoted(name) +
                                       ", a number: the file needs a header line naming the columns"
                                 : "unknown column " + quoted(name)) +
-                       " (allowed: " + kSpeedColumn + ", " + kRestitutionColumn + ", " + kUncertaintyColumn +
-                       ")");
+                       " (allowed: " + kSpeedColumn + ", " + kRestitutionColumn + ", " + kUncertaintyColumn + ")");
     }
     if (*slot >= 0) throw InputError(where + ": column " + quoted(name) + " appears twice");
     *slot = static_cast<int>(c);
@@ -138,8 +137,8 @@ std::vector<RestitutionMeasurement> parse_restitution_csv(const std::string& tex
     if (is_blank_record(rec)) continue;
     ++row;
     if (static_cast<std::size_t>(row) > kMaxRestitutionRows) {
-      throw InputError(file_label + ": more than " + std::to_string(kMaxRestitutionRows) +
-                       " measurements (row " + std::to_string(row) + ", line " + std::to_string(rec.line) +
+      throw InputError(file_label + ": more than " + std::to_string(kMaxRestitutionRows) + " measurements (row " +
+                       std::to_string(row) + ", line " + std::to_string(rec.line) +
                        "): a damping fit needs a few dozen; the limit keeps a fit within seconds "
                        "(docs/ROBUSTNESS.md, Limits)");
     }

@@ -44,16 +44,16 @@ std::string damping_fit_json(const DampingFitResult& fit, const ContactPair& pai
                     {"kappa_n_m1_5", pair.kappa_n_m1_5}};
   doc["points"] = ojson::array();
   for (const auto& p : fit.points) {
-    doc["points"].push_back({{"impact_speed_m_s", p.measurement.impact_speed_m_s},
-                             {"restitution", p.measurement.restitution},
-                             {"uncertainty", p.measurement.uncertainty ? ojson(*p.measurement.uncertainty)
-                                                                       : ojson(nullptr)},
-                             {"fitted_restitution", p.fitted_restitution},
-                             {"residual", p.residual},
-                             {"normalized_residual", p.normalized_residual},
-                             {"beta", p.beta},
-                             {"duration_s", p.duration_s},
-                             {"row", p.measurement.label}});
+    doc["points"].push_back(
+        {{"impact_speed_m_s", p.measurement.impact_speed_m_s},
+         {"restitution", p.measurement.restitution},
+         {"uncertainty", p.measurement.uncertainty ? ojson(*p.measurement.uncertainty) : ojson(nullptr)},
+         {"fitted_restitution", p.fitted_restitution},
+         {"residual", p.residual},
+         {"normalized_residual", p.normalized_residual},
+         {"beta", p.beta},
+         {"duration_s", p.duration_s},
+         {"row", p.measurement.label}});
   }
   doc["warnings"] = fit.warnings;
   return doc.dump(2);

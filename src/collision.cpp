@@ -68,9 +68,7 @@ double manifold_distance(double u, double v, double beta) {
   return manifold_p(v, beta) / detail::manifold_speed(manifold_y(u, beta)) - 1.0;
 }
 
-double dimensionless_force(double u, double v, double beta) {
-  return u * (1.25 * u * u + beta * v);
-}
+double dimensionless_force(double u, double v, double beta) { return u * (1.25 * u * u + beta * v); }
 
 void rhs_values(const Problem& p, const double* Y, double* D) {
   const double u = Y[U], v = Y[V], u2 = u * u;
@@ -87,8 +85,7 @@ int rhs(sunrealtype, N_Vector y, N_Vector ydot, void* data) {
   return 0;
 }
 
-int jacobian(sunrealtype, N_Vector y, N_Vector, SUNMatrix J, void* data, N_Vector, N_Vector,
-             N_Vector) {
+int jacobian(sunrealtype, N_Vector y, N_Vector, SUNMatrix J, void* data, N_Vector, N_Vector, N_Vector) {
   const auto* p = static_cast<const Problem*>(data);
   const double* Y = NV_DATA_S(y);
   const double u = Y[U], v = Y[V], b = p->beta;
@@ -129,9 +126,7 @@ void root_values(const Problem& p, const double* Y, double* g) {
              ? std::fabs(manifold_distance(u, v, b)) - p.manifold_tol
              : 1.0;
   // d/dsigma of the force f = (5/4) u^3 + beta u v.
-  g[2] = p.peaked ? -1.0
-                  : 1.875 * u * u * v + 0.5 * b * v * v - 1.25 * b * u * u * u * u * u -
-                        b * b * u * u * u * v;
+  g[2] = p.peaked ? -1.0 : 1.875 * u * u * v + 0.5 * b * v * v - 1.25 * b * u * u * u * u * u - b * b * u * u * u * v;
 }
 
 int roots(sunrealtype, N_Vector y, sunrealtype* g, void* data) {
@@ -201,8 +196,7 @@ SolutionScale solution_scale(double beta, EndCriterion criterion) {
 }
 
 void check_flag(int flag, const char* call) {
-  if (flag < 0) throw SolverError(std::string("SUNDIALS call ") + call + " failed with flag " +
-                                  std::to_string(flag));
+  if (flag < 0) throw SolverError(std::string("SUNDIALS call ") + call + " failed with flag " + std::to_string(flag));
 }
 
 }  // namespace
@@ -234,8 +228,7 @@ const char* to_string(Termination t) {
 
 void CollisionOptions::validate() const {
   if (!(rel_tol > 1e-14 && rel_tol <= 1e-2)) {
-    throw InputError("rel_tol = " + format_number(rel_tol) +
-                     " is out of range: must lie in (1e-14, 1e-2]", "rel_tol");
+    throw InputError("rel_tol = " + format_number(rel_tol) + " is out of range: must lie in (1e-14, 1e-2]", "rel_tol");
   }
   if (!(abs_tol >= 0.0 && abs_tol <= 1e-2)) {
     throw InputError("abs_tol = " + format_number(abs_tol) +
@@ -334,19 +327,29 @@ void add_stats(Integrator& in, bool bdf, SolverStats& st) {
   long v = 0;
   if (in.erk) {
     void* m = in.erk_mem.get();
-    ERKStepGetNumSteps(m, &v); st.steps += v;
-    ERKStepGetNumRhsEvals(m, &v); st.rhs_evals += v;
-    ERKStepGetNumErrTestFails(m, &v); st.error_test_failures += v;
-    ERKStepGetNumGEvals(m, &v); st.root_evals += v;
+    ERKStepGetNumSteps(m, &v);
+    st.steps += v;
+    ERKStepGetNumRhsEvals(m, &v);
+    st.rhs_evals += v;
+    ERKStepGetNumErrTestFails(m, &v);
+    st.error_test_failures += v;
+    ERKStepGetNumGEvals(m, &v);
+    st.root_evals += v;
     return;
   }
   void* m = in.mem.get();
-  CVodeGetNumSteps(m, &v); st.steps += v;
-  CVodeGetNumRhsEvals(m, &v); st.rhs_evals += v;
-  CVodeGetNumErrTestFails(m, &v); st.error_test_failures += v;
-  CVodeGetNumNonlinSolvIters(m, &v); st.nonlinear_iterations += v;
-  CVodeGetNumNonlinSolvConvFails(m, &v); st.nonlinear_failures += v;
-  CVodeGetNumGEvals(m, &v); st.root_evals += v;
+  CVodeGetNumSteps(m, &v);
+  st.steps += v;
+  CVodeGetNumRhsEvals(m, &v);
+  st.rhs_evals += v;
+  CVodeGetNumErrTestFails(m, &v);
+  st.error_test_failures += v;
+  CVodeGetNumNonlinSolvIters(m, &v);
+  st.nonlinear_iterations += v;
+  CVodeGetNumNonlinSolvConvFails(m, &v);
+  st.nonlinear_failures += v;
+  CVodeGetNumGEvals(m, &v);
+  st.root_evals += v;
   if (bdf) {
     CVodeGetNumJacEvals(m, &v);
     st.jacobian_evals += v;
@@ -359,8 +362,8 @@ namespace {
 
 // The tolerances of the current phase: writes the absolute tolerance of each state to A and
 // returns the relative one.
-double phase_tolerances(double* A, double beta, EndCriterion criterion, const Problem& problem,
-                        bool creep_tightening, double rtol, double atol, bool bdf) {
+double phase_tolerances(double* A, double beta, EndCriterion criterion, const Problem& problem, bool creep_tightening,
+                        double rtol, double atol, bool bdf) {
   // BDF (order <= 5) over the long creeping phase accumulates global error of 15-50 times its
   // local tolerance (measured against the reference table); a tenfold tighter local tolerance
   // brings the restitution error back to the requested size.
@@ -370,8 +373,7 @@ double phase_tolerances(double* A, double beta, EndCriterion criterion, const Pr
   // u and v end far below 1 at large beta (overlap end: eps = 10.07 beta^-5, u ~ beta^-2 in
   // the last, inertial stage; force end: eps ~ beta^-1.7): absolute tolerances scaled to those
   // sizes keep the small final speed accurate in relative terms.
-  const SolutionScale scale =
-      problem.creeping && creep_tightening ? solution_scale(beta, criterion) : SolutionScale{};
+  const SolutionScale scale = problem.creeping && creep_tightening ? solution_scale(beta, criterion) : SolutionScale{};
   const CompressionScale c = compression_scale(beta);
   A[U] = phase_atol * std::min(scale.u, c.u);
   // Not c.v: holding v to relative accuracy while it decays exponentially towards the
@@ -465,8 +467,7 @@ void assemble_result(CollisionResult& r, const double* Y, const Problem& problem
     // the bracket is zero, -v = (5/4) u^2 / beta, where u is accurate in relative terms.
     const double eps_from_speed =
         problem.force_end && beta >= kForceEpsFromOverlapBeta ? 1.25 * Y[U] * Y[U] / beta : -Y[V];
-    r.restitution = r.dissipated_fraction < 0.5 ? std::sqrt(1.0 - r.dissipated_fraction)
-                                                : eps_from_speed;
+    r.restitution = r.dissipated_fraction < 0.5 ? std::sqrt(1.0 - r.dissipated_fraction) : eps_from_speed;
     r.duration = Y[S];
     r.max_overlap = ev.max_overlap;
     r.peak_force = ev.peak_force;
@@ -594,15 +595,14 @@ struct CollisionSolver::Impl {
 
   // `max_steps` is the step budget of this attempt (what a failed first attempt left of
   // options.max_steps, for a retry).
-  CollisionResult solve(double beta, EndCriterion criterion, std::vector<TrajectorySample>* traj,
-                        long max_steps);
+  CollisionResult solve(double beta, EndCriterion criterion, std::vector<TrajectorySample>* traj, long max_steps);
   // The rk_table method, from the state solve() has set up in r and `problem`.
   CollisionResult solve_rk_table(CollisionResult r, std::vector<TrajectorySample>* traj, long max_steps,
                                  bool use_manifold);
 };
 
-CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion,
-                                             std::vector<TrajectorySample>* traj, long max_steps) {
+CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion, std::vector<TrajectorySample>* traj,
+                                             long max_steps) {
   if (!(std::isfinite(beta) && beta >= 0.0)) {
     throw InputError("beta = " + format_number(beta) + " is out of range: must be a finite number >= 0");
   }
@@ -623,21 +623,23 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
   const IntegrationMethod method = choose(beta, criterion);
   if (method == IntegrationMethod::rk_table) return solve_rk_table(r, traj, max_steps, use_manifold);
   Events ev;
-  const bool switch_to_bdf =
-      method == IntegrationMethod::adams_then_bdf || method == IntegrationMethod::erk_then_bdf;
+  const bool switch_to_bdf = method == IntegrationMethod::adams_then_bdf || method == IntegrationMethod::erk_then_bdf;
   bool creep_started = false;
   const bool erk_first = method == IntegrationMethod::erk || method == IntegrationMethod::erk_then_bdf;
   Integrator* it = &integrator(method == IntegrationMethod::bdf ? IntegrationMethod::bdf
                                : erk_first                      ? IntegrationMethod::erk
                                                                 : IntegrationMethod::adams);
   double* Y = N_VGetArrayPointer(it->y.get());
-  Y[U] = 0.0; Y[V] = 1.0; Y[S] = 0.0; Y[W] = 0.0;
+  Y[U] = 0.0;
+  Y[V] = 1.0;
+  Y[S] = 0.0;
+  Y[W] = 0.0;
 
   const double rtol = options.rel_tol;
   const double atol = options.abs_tol > 0.0 ? options.abs_tol : rtol * 1e-3;
   auto phase_tolerances_of = [&](Integrator& in, bool bdf) {
-    set_tolerances(in, phase_tolerances(N_VGetArrayPointer(in.abstol.get()), beta, criterion, problem,
-                                        creep_tightening, rtol, atol, bdf));
+    set_tolerances(in, phase_tolerances(N_VGetArrayPointer(in.abstol.get()), beta, criterion, problem, creep_tightening,
+                                        rtol, atol, bdf));
   };
   auto start = [&](Integrator& in, double sigma0, bool bdf) {
     reinit(in, sigma0);
@@ -732,24 +734,23 @@ CollisionResult CollisionSolver::Impl::solve(double beta, EndCriterion criterion
       }
     } else if (flag == CV_TOO_MUCH_WORK) {
       r.termination = Termination::step_limit;
-      r.message = "the collision did not end within max_steps = " +
-                  std::to_string(options.max_steps) + " integrator steps (at s = " +
-                  format_number(Y[S]) + ", overlap " + format_number(Y[U] * Y[U]) + ")";
+      r.message = "the collision did not end within max_steps = " + std::to_string(options.max_steps) +
+                  " integrator steps (at s = " + format_number(Y[S]) + ", overlap " + format_number(Y[U] * Y[U]) + ")";
     } else if (flag < 0) {
       r.termination = Termination::solver_failure;
-      r.message = std::string(it->erk ? "ARKODE ERKStep" : "CVODE") + " failed: " + (last_error.empty() ? "flag " + std::to_string(flag) : last_error);
+      r.message = std::string(it->erk ? "ARKODE ERKStep" : "CVODE") +
+                  " failed: " + (last_error.empty() ? "flag " + std::to_string(flag) : last_error);
     } else if (sigma >= horizon) {
       r.termination = Termination::horizon;
-      r.message = "the collision did not end within the time horizon (sigma = " +
-                  format_number(horizon) + ", s = " + format_number(Y[S]) + ")";
+      r.message = "the collision did not end within the time horizon (sigma = " + format_number(horizon) +
+                  ", s = " + format_number(Y[S]) + ")";
     }
     if (traj && flag >= 0) {
       // v = dx/ds: the overlap rate in units of the impact speed.
       traj->push_back({Y[S], Y[U] * Y[U], Y[V], dimensionless_force(Y[U], Y[V], beta)});
     }
     if (r.ended || flag < 0 || (flag != CV_ROOT_RETURN && sigma >= horizon)) break;
-    const SolutionScale creep_scale =
-        creep_tightening ? solution_scale(beta, criterion) : SolutionScale{};
+    const SolutionScale creep_scale = creep_tightening ? solution_scale(beta, criterion) : SolutionScale{};
     const bool creep_changes_something =
         (switch_to_bdf && !on_bdf) || creep_scale.u != 1.0 || creep_scale.v != 1.0 || on_bdf;
     if (flag == CV_ROOT_RETURN && problem.creeping && !creep_started && creep_changes_something) {
@@ -864,8 +865,7 @@ CollisionResult CollisionSolver::Impl::solve_rk_table(CollisionResult r, std::ve
     if (st.steps >= max_steps) {
       r.termination = Termination::step_limit;
       r.message = "the collision did not end within max_steps = " + std::to_string(options.max_steps) +
-                  " integrator steps (at s = " + format_number(y[S]) + ", overlap " +
-                  format_number(y[U] * y[U]) + ")";
+                  " integrator steps (at s = " + format_number(y[S]) + ", overlap " + format_number(y[U] * y[U]) + ")";
       break;
     }
     if (sigma >= horizon) {
@@ -975,8 +975,7 @@ CollisionResult CollisionSolver::Impl::solve_rk_table(CollisionResult r, std::ve
   return r;
 }
 
-CollisionSolver::CollisionSolver(CollisionOptions options)
-    : impl_(std::make_unique<Impl>(options)) {}
+CollisionSolver::CollisionSolver(CollisionOptions options) : impl_(std::make_unique<Impl>(options)) {}
 CollisionSolver::~CollisionSolver() = default;
 CollisionSolver::CollisionSolver(CollisionSolver&&) noexcept = default;
 CollisionSolver& CollisionSolver::operator=(CollisionSolver&&) noexcept = default;
@@ -998,8 +997,7 @@ void refuse_unrepresentable(CollisionResult& r, const char* what) {
 
 }  // namespace
 
-CollisionResult CollisionSolver::solve(double beta, EndCriterion criterion,
-                                       std::vector<TrajectorySample>* trajectory) {
+CollisionResult CollisionSolver::solve(double beta, EndCriterion criterion, std::vector<TrajectorySample>* trajectory) {
   CollisionResult r = solve_once(beta, criterion, trajectory);
   if (r.ended && !(r.max_overlap > 0.0) && r.solver.method != IntegrationMethod::adams) {
     // ERKStep can step over the turning-point root at beta below ~1e-10 (the overlap's maximum is
@@ -1015,9 +1013,9 @@ CollisionResult CollisionSolver::solve(double beta, EndCriterion criterion,
     }
     im.options.method = kept;
   }
-  if (r.ended && !(std::isfinite(r.duration) && r.duration > 0.0 && std::isfinite(r.max_overlap) &&
-                   r.max_overlap > 0.0 && std::isfinite(r.peak_force) && r.peak_force > 0.0 &&
-                   std::isfinite(r.restitution))) {
+  if (r.ended &&
+      !(std::isfinite(r.duration) && r.duration > 0.0 && std::isfinite(r.max_overlap) && r.max_overlap > 0.0 &&
+        std::isfinite(r.peak_force) && r.peak_force > 0.0 && std::isfinite(r.restitution))) {
     refuse_unrepresentable(r, "dimensionless duration, overlap or force");
   }
   return r;

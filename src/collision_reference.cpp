@@ -76,8 +76,7 @@ void check(int flag, const char* call) {
 
 }  // namespace
 
-ReferenceCollision reference_collision(double beta, EndCriterion criterion, double rel_tol,
-                                       IntegrationMethod method) {
+ReferenceCollision reference_collision(double beta, EndCriterion criterion, double rel_tol, IntegrationMethod method) {
   if (!(std::isfinite(beta) && beta >= 0.0)) {
     throw InputError("beta = " + format_number(beta) + " is out of range: must be a finite number >= 0");
   }
@@ -86,8 +85,7 @@ ReferenceCollision reference_collision(double beta, EndCriterion criterion, doub
   }
   Problem problem{beta, criterion == EndCriterion::force && beta > 0.0};
   if (method == IntegrationMethod::automatic) {
-    method = (criterion == EndCriterion::overlap && beta >= 10.0) ? IntegrationMethod::bdf
-                                                                   : IntegrationMethod::adams;
+    method = (criterion == EndCriterion::overlap && beta >= 10.0) ? IntegrationMethod::bdf : IntegrationMethod::adams;
   }
   SUNContext raw_ctx = nullptr;
   if (SUNContext_Create(nullptr, &raw_ctx) != 0) throw SolverError("SUNContext_Create failed");
@@ -95,7 +93,11 @@ ReferenceCollision reference_collision(double beta, EndCriterion criterion, doub
   VectorHandle y(N_VNew_Serial(kStates, raw_ctx));
   if (!y) throw SolverError("N_VNew_Serial failed");
   double* Y = N_VGetArrayPointer(y.get());
-  Y[U] = 0.0; Y[V] = 1.0; Y[S] = 0.0; Y[W] = 0.0; Y[F] = beta;
+  Y[U] = 0.0;
+  Y[V] = 1.0;
+  Y[S] = 0.0;
+  Y[W] = 0.0;
+  Y[F] = beta;
   CvodeHandle mem(CVodeCreate(method == IntegrationMethod::bdf ? CV_BDF : CV_ADAMS, raw_ctx));
   if (!mem) throw SolverError("CVodeCreate failed");
   std::string last_error;
@@ -135,7 +137,10 @@ ReferenceCollision reference_collision(double beta, EndCriterion criterion, doub
       int found[kRoots] = {0, 0};
       CVodeGetRootInfo(m, found);
       if (found[1]) r.max_overlap = std::max(r.max_overlap, Y[U] * Y[U]);
-      if (found[0]) { r.ended = true; break; }
+      if (found[0]) {
+        r.ended = true;
+        break;
+      }
     } else if (flag < 0) {
       r.message = "CVODE failed: " + (last_error.empty() ? "flag " + std::to_string(flag) : last_error);
       break;
@@ -145,8 +150,10 @@ ReferenceCollision reference_collision(double beta, EndCriterion criterion, doub
     }
   }
   long n = 0;
-  CVodeGetNumSteps(m, &n); r.steps = n;
-  CVodeGetNumRhsEvals(m, &n); r.rhs_evals = n;
+  CVodeGetNumSteps(m, &n);
+  r.steps = n;
+  CVodeGetNumRhsEvals(m, &n);
+  r.rhs_evals = n;
   if (r.ended) {
     const double u5 = std::pow(Y[U], 5);
     r.dissipated_fraction = 2.0 * Y[W] + (problem.force_end ? u5 : 0.0);

@@ -27,9 +27,7 @@ void require_representable(double value, const char* quantity, const Inputs& inp
 }
 
 // Compliance (1 - nu^2)/Y [1/Pa] of one body; its share of 1/E_eff.
-double compliance(const ElasticMaterial& m) {
-  return (1.0 - m.poisson_ratio * m.poisson_ratio) / m.youngs_modulus_pa;
-}
+double compliance(const ElasticMaterial& m) { return (1.0 - m.poisson_ratio * m.poisson_ratio) / m.youngs_modulus_pa; }
 
 }  // namespace
 
@@ -68,8 +66,8 @@ Body Body::sphere(const ElasticMaterial& material, double radius_m) {
   b.mass_kg = 4.0 / 3.0 * kPi * radius_m * radius_m * radius_m * material.density_kg_m3;
   if (std::isfinite(material.density_kg_m3) && material.density_kg_m3 > 0.0) {
     require_representable(b.mass_kg, "the mass", [&] {
-      return "radius = " + format_number(radius_m) + " m and density = " +
-             format_number(material.density_kg_m3) + " kg/m^3";
+      return "radius = " + format_number(radius_m) + " m and density = " + format_number(material.density_kg_m3) +
+             " kg/m^3";
     });
   }
   return b;
@@ -145,8 +143,7 @@ ContactPair make_contact(const Body& a, const Body& b, std::optional<double> pai
 }
 
 double beta_of(double damping_s, double kappa_over_mass, double g) {
-  return 1.5 * std::pow(1.25, 0.6) * damping_s * std::pow(kappa_over_mass, 0.4) *
-         std::pow(g, 0.2);  // Eq. 7
+  return 1.5 * std::pow(1.25, 0.6) * damping_s * std::pow(kappa_over_mass, 0.4) * std::pow(g, 0.2);  // Eq. 7
 }
 
 CollisionScales collision_scales(const ContactPair& p, double g) {
@@ -164,8 +161,8 @@ CollisionScales collision_scales(const ContactPair& p, double g) {
   s.tau0_s = s.xi0_m / g;
   s.force0_n = p.effective_mass_kg * g * g / s.xi0_m;
   const auto inputs = [&] {
-    return "speed = " + format_number(g) + " m/s and this contact pair (kappa/m_eff = " +
-           format_number(k_over_m) + " N/(m^1.5 kg), A = " + format_number(*p.damping_s) + " s)";
+    return "speed = " + format_number(g) + " m/s and this contact pair (kappa/m_eff = " + format_number(k_over_m) +
+           " N/(m^1.5 kg), A = " + format_number(*p.damping_s) + " s)";
   };
   if (s.beta != 0.0) require_representable(s.beta, "beta", inputs);  // beta = 0 is elastic
   require_representable(s.xi0_m, "the overlap scale xi0", inputs);

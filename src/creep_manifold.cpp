@@ -144,9 +144,7 @@ double manifold_speed(double y) {
   return -1.25 * y * y * sum;
 }
 
-double manifold_time_to_exit(double y) {
-  return manifold_exit().time + time_between(kExitSolveY, y);
-}
+double manifold_time_to_exit(double y) { return manifold_exit().time + time_between(kExitSolveY, y); }
 
 double manifold_exit_speed() { return manifold_exit().speed; }
 

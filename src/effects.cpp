@@ -10,16 +10,16 @@ const std::vector<EffectRule>& effect_rules() {
   // property below is written in such units (K in m^2/s^2, A in s, gamma/rho in m^3/s^2,
   // eta_f/rho in m^2/s), which is why its exponents are its units' exponents (docs/model.md §3.1).
   static const std::vector<EffectRule> rules = {
-      {Effect::gravity, Property::gravity_acceleration, 1.0, -2.0, Subject::environment,
-       "G T^2 / L", "n G = (alpha / lambda^2) G, so lambda = sqrt(alpha / n)", std::nullopt},
-      {Effect::hertz, Property::elastic_constant, 2.0, -2.0, Subject::particles_and_wall,
-       "K T^2 / L^2", "K' = (alpha^2 / lambda^2) K, K = Y / (rho (1 - nu^2))", std::nullopt},
-      {Effect::viscoelastic, Property::damping, 0.0, 1.0, Subject::particles_and_wall, "A / T",
-       "A' = lambda A", Effect::hertz},
-      {Effect::coulomb_friction, Property::friction, 0.0, 0.0, Subject::particles_and_wall, "mu",
-       "mu' = mu", Effect::hertz},
-      {Effect::rolling_friction, Property::rolling_friction, 0.0, 0.0, Subject::particles_and_wall,
-       "mu_r", "mu_r' = mu_r", Effect::hertz},
+      {Effect::gravity, Property::gravity_acceleration, 1.0, -2.0, Subject::environment, "G T^2 / L",
+       "n G = (alpha / lambda^2) G, so lambda = sqrt(alpha / n)", std::nullopt},
+      {Effect::hertz, Property::elastic_constant, 2.0, -2.0, Subject::particles_and_wall, "K T^2 / L^2",
+       "K' = (alpha^2 / lambda^2) K, K = Y / (rho (1 - nu^2))", std::nullopt},
+      {Effect::viscoelastic, Property::damping, 0.0, 1.0, Subject::particles_and_wall, "A / T", "A' = lambda A",
+       Effect::hertz},
+      {Effect::coulomb_friction, Property::friction, 0.0, 0.0, Subject::particles_and_wall, "mu", "mu' = mu",
+       Effect::hertz},
+      {Effect::rolling_friction, Property::rolling_friction, 0.0, 0.0, Subject::particles_and_wall, "mu_r",
+       "mu_r' = mu_r", Effect::hertz},
       {Effect::cohesion_jkr, Property::surface_energy_over_density, 3.0, -2.0, Subject::particles,
        "gamma T^2 / (rho L^3)", "gamma'/rho' = (alpha^3 / lambda^2) gamma/rho", Effect::hertz},
       {Effect::stokes_drag, Property::fluid_viscosity_over_density, 2.0, -1.0, Subject::particles,
@@ -52,10 +52,10 @@ const char* to_string(Effect e) {
 }
 
 const std::vector<Effect>& all_effects() {
-  static const std::vector<Effect> effects = {
-      Effect::gravity,          Effect::hertz,        Effect::viscoelastic,
-      Effect::coulomb_friction, Effect::rolling_friction, Effect::cohesion_jkr,
-      Effect::stokes_drag,      Effect::buoyancy};
+  static const std::vector<Effect> effects = {Effect::gravity,          Effect::hertz,
+                                              Effect::viscoelastic,     Effect::coulomb_friction,
+                                              Effect::rolling_friction, Effect::cohesion_jkr,
+                                              Effect::stokes_drag,      Effect::buoyancy};
   return effects;
 }
 

@@ -41,9 +41,7 @@ class TemporaryFile {
               " (nothing was written; an existing file is unchanged)");
 }
 
-void refuse_existing(const std::string& path) {
-  throw InputError(path + " already exists: refusing to replace it");
-}
+void refuse_existing(const std::string& path) { throw InputError(path + " already exists: refusing to replace it"); }
 
 }  // namespace
 

@@ -41,8 +41,8 @@ std::string read_input_file(const std::string& path, const std::string& what, st
   auto fail = [&](const std::string& reason) -> InputError {
     return InputError(path + ": cannot read the " + what + ": " + reason);
   };
-  const std::string too_large = "it is larger than " + byte_size_text(max_bytes) +
-                                ", the limit for a " + what + " (docs/ROBUSTNESS.md)";
+  const std::string too_large =
+      "it is larger than " + byte_size_text(max_bytes) + ", the limit for a " + what + " (docs/ROBUSTNESS.md)";
   // O_NONBLOCK: opening a FIFO without a writer must not hang; cleared again before reading.
   Descriptor fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK));
   if (fd.get() < 0) throw fail(std::strerror(errno));

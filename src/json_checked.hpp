@@ -28,7 +28,6 @@ inline std::string json_pointer_escape(const std::string& key) {
   return out;
 }
 
-
 /// At most `max_chars` characters of `value` as JSON ("..." marks a cut). Visits only as much of
 /// the value as it prints, so its recursion depth is bounded by `max_chars` however deep the value.
 inline void json_excerpt_into(const nlohmann::json& value, std::size_t max_chars, std::string& out) {
@@ -116,7 +115,8 @@ class DuplicateKeyCheck {
 /// out_of_range propagate for the caller to word.
 inline nlohmann::json parse_json_checked(const std::string& text) {
   if (const auto nul = text.find('\0'); nul != std::string::npos) {
-    throw InputError("byte " + std::to_string(nul) + ": a NUL byte; JSON text cannot contain one (is this a JSON file?)");
+    throw InputError("byte " + std::to_string(nul) +
+                     ": a NUL byte; JSON text cannot contain one (is this a JSON file?)");
   }
   return nlohmann::json::parse(text, DuplicateKeyCheck{});
 }

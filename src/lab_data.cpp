@@ -43,7 +43,8 @@ void require_provenance(const std::string& ctx, const std::string& v) {
 void RestitutionRecord::validate(const std::string& ctx) const {
   require_text(ctx, "material", material);
   if (counterpart_kind != "same" && counterpart_kind != "sphere" && counterpart_kind != "wall") {
-    throw InputError(ctx + "counterpart_kind = '" + counterpart_kind + "' is not allowed: must be same, sphere or wall");
+    throw InputError(ctx + "counterpart_kind = '" + counterpart_kind +
+                     "' is not allowed: must be same, sphere or wall");
   }
   if (counterpart_kind == "same" && !counterpart.empty()) {
     throw InputError(ctx + "counterpart = '" + counterpart + "' is set but counterpart_kind is same");
@@ -60,7 +61,8 @@ void RestitutionRecord::validate(const std::string& ctx) const {
 }
 
 std::vector<RestitutionRecord> parse_restitution_records_csv(const std::string& text, const std::string& file_label) {
-  const detail::CsvTable t = detail::read_csv_table(text, file_label,
+  const detail::CsvTable t =
+      detail::read_csv_table(text, file_label,
                              {"material", "counterpart_kind", "counterpart", "impact_speed_m_s", "radius_m",
                               "restitution", "restitution_uncertainty", "source", "provenance", "notes"},
                              {"material", "counterpart_kind", "restitution", "source", "provenance"});
@@ -107,10 +109,10 @@ void FluidRecord::validate(const std::string& ctx) const {
 
 std::vector<FluidRecord> parse_fluids_csv(const std::string& text, const std::string& file_label) {
   const detail::CsvTable t = detail::read_csv_table(text, file_label,
-                             {"name", "temperature_c", "density_kg_m3", "dynamic_viscosity_pa_s",
-                              "density_uncertainty_kg_m3", "viscosity_uncertainty_pa_s", "source", "provenance",
-                              "notes"},
-                             {"name", "temperature_c", "source", "provenance"});
+                                                    {"name", "temperature_c", "density_kg_m3", "dynamic_viscosity_pa_s",
+                                                     "density_uncertainty_kg_m3", "viscosity_uncertainty_pa_s",
+                                                     "source", "provenance", "notes"},
+                                                    {"name", "temperature_c", "source", "provenance"});
   std::vector<FluidRecord> out;
   std::set<std::pair<std::string, double>> seen;
   for (std::size_t i = 0; i < t.rows.size(); ++i) {

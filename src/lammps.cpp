@@ -129,8 +129,7 @@ struct ChildProcess {
     if (output) std::fclose(output);
     output = nullptr;
     int status = 0;
-    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-    }
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
     // Ranks that outlive mpirun (they should not) go with the group.
     if (::kill(-pid, 0) == 0) detail::stop_process_group(-1, pid, SIGTERM, 2000);
     forward.reset();
@@ -205,14 +204,15 @@ const char* to_string(Scaling s) { return s == Scaling::correct ? "correct" : "n
 
 void GranularSystem::validate() const {
   if (!effects.count(Effect::hertz)) {
-    throw InputError("effects: \"hertz\" is required: LAMMPS' hertz/material is the contact model "
-                     "every other effect is added to");
+    throw InputError(
+        "effects: \"hertz\" is required: LAMMPS' hertz/material is the contact model "
+        "every other effect is added to");
   }
   const GranularMaterial& m = material;
-  require(std::isfinite(m.youngs_modulus_pa) && m.youngs_modulus_pa > 0, "material.youngs_modulus",
-          m.youngs_modulus_pa, "must be a finite number > 0 Pa");
-  require(std::isfinite(m.poisson_ratio) && m.poisson_ratio > -1 && m.poisson_ratio < 0.5,
-          "material.poisson_ratio", m.poisson_ratio, "must lie in (-1, 0.5)");
+  require(std::isfinite(m.youngs_modulus_pa) && m.youngs_modulus_pa > 0, "material.youngs_modulus", m.youngs_modulus_pa,
+          "must be a finite number > 0 Pa");
+  require(std::isfinite(m.poisson_ratio) && m.poisson_ratio > -1 && m.poisson_ratio < 0.5, "material.poisson_ratio",
+          m.poisson_ratio, "must lie in (-1, 0.5)");
   require(std::isfinite(m.density_kg_m3) && m.density_kg_m3 > 0, "material.density", m.density_kg_m3,
           "must be a finite number > 0 kg/m^3");
   require(std::isfinite(m.damping_s) && m.damping_s >= 0, "material.damping", m.damping_s,
@@ -244,12 +244,11 @@ void GranularSystem::validate() const {
             "must be a finite number > 0 m for a rough base");
   }
   if (spheres.empty()) {
-    require(fill_count >= 1 && fill_count <= 10000000, "particles.count", fill_count,
-            "must lie in [1, 1e7]");
+    require(fill_count >= 1 && fill_count <= 10000000, "particles.count", fill_count, "must lie in [1, 1e7]");
     require(std::isfinite(mean_radius_m) && mean_radius_m > 0, "particles.radius.mean", mean_radius_m,
             "must be a finite number > 0 m");
-    require(std::isfinite(radius_spread) && radius_spread >= 0 && radius_spread <= 0.5,
-            "particles.radius.spread", radius_spread, "must lie in [0, 0.5]");
+    require(std::isfinite(radius_spread) && radius_spread >= 0 && radius_spread <= 0.5, "particles.radius.spread",
+            radius_spread, "must lie in [0, 0.5]");
   } else {
     for (std::size_t i = 0; i < spheres.size(); ++i) {
       const double r = spheres[i].radius_m;
@@ -303,8 +302,8 @@ GranularSystem scale_system(const GranularSystem& s, const ScaleVariables& v, Sc
   require(std::isfinite(v.alpha) && v.alpha > 0, "alpha", v.alpha, "must be a finite number > 0");
   require(std::isfinite(v.time_factor) && v.time_factor > 0, "time_factor", v.time_factor,
           "must be a finite number > 0");
-  require(std::isfinite(v.centrifuge_factor) && v.centrifuge_factor >= 1, "centrifuge_factor",
-          v.centrifuge_factor, "must be a finite number >= 1");
+  require(std::isfinite(v.centrifuge_factor) && v.centrifuge_factor >= 1, "centrifuge_factor", v.centrifuge_factor,
+          "must be a finite number >= 1");
   const Scene view = similarity_view(s);
   const std::vector<Condition> conditions = similarity_conditions(view, v);
   GranularSystem t = s;
@@ -355,10 +354,10 @@ void RunOptions::validate() const {
   require(std::isfinite(duration_s) && duration_s > 0, "duration", duration_s, "must be a finite number > 0 s");
   require(std::isfinite(steady_from_s) && steady_from_s >= 0 && steady_from_s < duration_s, "steady_from",
           steady_from_s, "must lie in [0, duration = " + num(duration_s) + " s)");
-  require(std::isfinite(steps_per_collision) && steps_per_collision >= 5, "steps_per_collision",
-          steps_per_collision, "must be a finite number >= 5");
-  require(std::isfinite(reference_impact_speed_m_s) && reference_impact_speed_m_s > 0,
-          "reference_impact_speed", reference_impact_speed_m_s, "must be a finite number > 0 m/s");
+  require(std::isfinite(steps_per_collision) && steps_per_collision >= 5, "steps_per_collision", steps_per_collision,
+          "must be a finite number >= 5");
+  require(std::isfinite(reference_impact_speed_m_s) && reference_impact_speed_m_s > 0, "reference_impact_speed",
+          reference_impact_speed_m_s, "must be a finite number > 0 m/s");
   require(size_classes >= 1 && size_classes <= 64, "size_classes", size_classes, "must lie in [1, 64]");
   require(std::isfinite(profile_bin_m) && profile_bin_m > 0, "profile_bin", profile_bin_m,
           "must be a finite number > 0 m");
@@ -367,8 +366,7 @@ void RunOptions::validate() const {
   require(std::isfinite(block_s) && block_s > 0, "block", block_s, "must be a finite number > 0 s");
   require(std::isfinite(sample_s) && sample_s > 0 && sample_s <= block_s, "sample", sample_s,
           "must lie in (0, block = " + num(block_s) + " s]");
-  require(progress_lines >= 1 && progress_lines <= 100000, "progress_lines", progress_lines,
-          "must lie in [1, 100000]");
+  require(progress_lines >= 1 && progress_lines <= 100000, "progress_lines", progress_lines, "must lie in [1, 100000]");
   for (double g : binning_check_speeds_m_s) {
     require(std::isfinite(g) && g > 0, "binning_check_speeds", g, "must be finite numbers > 0 m/s");
   }
@@ -413,8 +411,8 @@ std::vector<std::string> lammps_model_warnings(const GranularSystem& s) {
       for (const PlacedSphere& p : s.spheres) rmax = std::max(rmax, p.radius_m);
     }
     const double g = std::hypot(s.gravity_m_s2[0], s.gravity_m_s2[1]);
-    const double v = stokes_terminal_speed_m_s(s.material.density_kg_m3, s.fluid.density_kg_m3,
-                                               s.fluid.viscosity_pa_s, rmax, g);
+    const double v =
+        stokes_terminal_speed_m_s(s.material.density_kg_m3, s.fluid.density_kg_m3, s.fluid.viscosity_pa_s, rmax, g);
     const double re = particle_reynolds_number(s.fluid.density_kg_m3, v, 2.0 * rmax, s.fluid.viscosity_pa_s);
     const double error = stokes_drag_relative_error(re);
     if (error > 0.01) {
@@ -438,17 +436,20 @@ LammpsSetup lammps_setup(const Scene& scene) {
     s.effects.insert(lammps_effect_from_string(to_string(scene.effects[i]), "/effects/" + std::to_string(i)));
   }
   if (!s.effects.count(Effect::hertz)) {
-    throw InputError("/effects: \"hertz\" is required by /simulation: LAMMPS' hertz/material is the contact "
-                     "model every other effect is added to");
+    throw InputError(
+        "/effects: \"hertz\" is required by /simulation: LAMMPS' hertz/material is the contact "
+        "model every other effect is added to");
   }
   if (scene.wall) {
     if (sim.base == SimulationBase::rough) {
-      throw InputError("/wall: the simulated rough base is a layer of frozen particles (/simulation/base); "
-                       "remove /wall or use \"base\": \"flat\"");
+      throw InputError(
+          "/wall: the simulated rough base is a layer of frozen particles (/simulation/base); "
+          "remove /wall or use \"base\": \"flat\"");
     }
     if (!same_material(*scene.wall, scene.particles)) {
-      throw InputError("/wall/material: the simulated flat base is made of the particle material; a wall of "
-                       "another material is not supported by grainscale simulate");
+      throw InputError(
+          "/wall/material: the simulated flat base is made of the particle material; a wall of "
+          "another material is not supported by grainscale simulate");
     }
   }
   const SceneMaterial& m = scene.particles;
@@ -464,8 +465,7 @@ LammpsSetup lammps_setup(const Scene& scene) {
     s.fluid.density_kg_m3 = scene.fluid->density_kg_m3.value_or(0.0);
     if (s.effects.count(Effect::buoyancy) && !(s.fluid.density_kg_m3 < s.material.density_kg_m3)) {
       throw InputError("/fluid/density = " + num(s.fluid.density_kg_m3) +
-                       " kg/m^3 is out of range: must be below the particle density " +
-                       num(s.material.density_kg_m3) +
+                       " kg/m^3 is out of range: must be below the particle density " + num(s.material.density_kg_m3) +
                        " kg/m^3 for grainscale simulate (buoyant particles would rise out of the open box)");
     }
   }
@@ -546,15 +546,16 @@ std::vector<double> drag_radii(const LammpsDeck& deck, const std::vector<Atom>& 
 void write_fluid_fixes(std::ostream& in, const GranularSystem& s, const LammpsDeck& deck,
                        const std::vector<Atom>& atoms, double steps_per_collision) {
   if (has(s, Effect::buoyancy)) {
-    in << "# buoyancy: fix gravity carries the reduced gravity (1 - rho_f/rho_p) g, rho_f = "
-       << s.fluid.density_kg_m3 << " kg/m^3, rho_p = " << s.material.density_kg_m3 << " kg/m^3\n";
+    in << "# buoyancy: fix gravity carries the reduced gravity (1 - rho_f/rho_p) g, rho_f = " << s.fluid.density_kg_m3
+       << " kg/m^3, rho_p = " << s.material.density_kg_m3 << " kg/m^3\n";
   }
   if (!has(s, Effect::stokes_drag)) return;
   in << "# stokes_drag: F = -6 pi mu R v, mu = " << s.fluid.viscosity_pa_s
      << " Pa s: gamma_one = 6 pi mu [N s/m per m of radius], scale per size class = its radius [m]\n"
      << "fix drag flow viscous " << 6.0 * kPi * s.fluid.viscosity_pa_s;
   const std::vector<double> radii = drag_radii(deck, atoms);
-  for (const SizeClass& c : deck.classes) in << " scale " << c.type << ' ' << radii[static_cast<std::size_t>(c.type - 1)];
+  for (const SizeClass& c : deck.classes)
+    in << " scale " << c.type << ' ' << radii[static_cast<std::size_t>(c.type - 1)];
   in << "\n";
   if (deck.timestep_s < deck.shortest_collision_s / steps_per_collision) {
     in << "# timestep = the drag relaxation time m/gamma of the smallest sphere / " << steps_per_collision
@@ -702,11 +703,13 @@ LammpsDeck make_deck(const GranularSystem& s, const RunOptions& o) {
   // --- timestep: the shortest collision (smallest spheres) at the reference speed -----------
   {
     const Body small = Body::sphere(elastic, rmin);
-    double shortest = collide(make_contact(small, small, A), o.reference_impact_speed_m_s, o.criterion, solver).duration_s;
+    double shortest =
+        collide(make_contact(small, small, A), o.reference_impact_speed_m_s, o.criterion, solver).duration_s;
     if (s.base != BaseKind::none) {
       const Body other = s.base == BaseKind::rough ? frozen_sphere(elastic, s.base_radius_m) : Body::wall(elastic);
-      shortest = std::min(shortest, collide(make_contact(small, other, A), o.reference_impact_speed_m_s,
-                                            o.criterion, solver).duration_s);
+      shortest = std::min(
+          shortest,
+          collide(make_contact(small, other, A), o.reference_impact_speed_m_s, o.criterion, solver).duration_s);
     }
     if (!(std::isfinite(shortest) && shortest > 0)) {
       throw SolverError("cannot choose the timestep: the reference collision did not end");
@@ -717,8 +720,7 @@ LammpsDeck make_deck(const GranularSystem& s, const RunOptions& o) {
     if (tau_drag / o.steps_per_collision < deck.timestep_s) {
       deck.timestep_s = tau_drag / o.steps_per_collision;
       deck.notes.push_back("stokes_drag: the timestep is the drag relaxation time of the smallest sphere (" +
-                           num(tau_drag) + " s) / " + num(o.steps_per_collision) +
-                           ", shorter than the collision's");
+                           num(tau_drag) + " s) / " + num(o.steps_per_collision) + ", shorter than the collision's");
     }
   }
   deck.sample_steps = std::max(1L, std::lround(o.sample_s / deck.timestep_s));
@@ -735,8 +737,9 @@ LammpsDeck make_deck(const GranularSystem& s, const RunOptions& o) {
      << "# effects:";
   for (Effect e : s.effects) in << ' ' << to_string(e);
   in << "\n# end of collision: " << to_string(o.criterion)
-     << (o.criterion == EndCriterion::force ? " (limit_damping: no attractive normal force)\n"
-                                            : " (the normal force may turn attractive until the overlap returns to zero)\n")
+     << (o.criterion == EndCriterion::force
+             ? " (limit_damping: no attractive normal force)\n"
+             : " (the normal force may turn attractive until the overlap returns to zero)\n")
      << "# timestep = shortest collision (" << num(deck.shortest_collision_s) << " s at "
      << num(o.reference_impact_speed_m_s) << " m/s) / " << num(o.steps_per_collision) << "\n"
      << "units si\ndimension 2\natom_style sphere\n"
@@ -827,7 +830,8 @@ LammpsDeck make_deck(const GranularSystem& s, const RunOptions& o) {
   const long thermo_every = std::max(1L, deck.steps / o.progress_lines);
   in << "thermo_style custom step time ke\nthermo_modify norm no flush yes\nthermo " << thermo_every << "\n"
      << "run " << deck.steps << "\n"
-     << "write_dump flow custom " << kDeckFinalDump << " id type radius mass x y vx vy modify sort id format float %.17g\n";
+     << "write_dump flow custom " << kDeckFinalDump
+     << " id type radius mass x y vx vy modify sort id format float %.17g\n";
   deck.input = in.str();
 
   // --- binning report --------------------------------------------------------------------------
@@ -836,11 +840,11 @@ LammpsDeck make_deck(const GranularSystem& s, const RunOptions& o) {
     if (s.base == BaseKind::rough) deck.binning_shifts.push_back(shift_of(i, base_type));
     if (s.base == BaseKind::flat_wall) deck.binning_shifts.push_back(shift_of(i, 0));
   }
-  for (const BinningShift& b : deck.binning_shifts) deck.max_binning_shift = std::max(deck.max_binning_shift, b.max_abs_shift);
+  for (const BinningShift& b : deck.binning_shifts)
+    deck.max_binning_shift = std::max(deck.max_binning_shift, b.max_abs_shift);
   if (snap) {
-    deck.notes.push_back("radii snapped to the centres of " + std::to_string(K) +
-                         " size classes (largest change " + num(100.0 * deck.max_radius_snap) +
-                         " %): eta_n0 is exact for every pair");
+    deck.notes.push_back("radii snapped to the centres of " + std::to_string(K) + " size classes (largest change " +
+                         num(100.0 * deck.max_radius_snap) + " %): eta_n0 is exact for every pair");
   }
   if (viscoelastic && polydisperse && !snap) {
     deck.notes.push_back("radii binned into " + std::to_string(K) +
@@ -878,8 +882,10 @@ LammpsDeck make_deck(const GranularSystem& s, const RunOptions& o) {
   std::ostringstream data;
   data.precision(17);
   data << "LAMMPS data file: grainscale " << s.label << "\n\n"
-       << atoms.size() << " atoms\n" << ntypes << " atom types\n\n"
-       << xlo << ' ' << xhi << " xlo xhi\n" << ylo << ' ' << top << " ylo yhi\n"
+       << atoms.size() << " atoms\n"
+       << ntypes << " atom types\n\n"
+       << xlo << ' ' << xhi << " xlo xhi\n"
+       << ylo << ' ' << top << " ylo yhi\n"
        << -rmax << ' ' << rmax << " zlo zhi\n\nAtoms # sphere\n\n";
   for (std::size_t i = 0; i < atoms.size(); ++i) {
     const Atom& a = atoms[i];
@@ -897,8 +903,8 @@ void write_deck(const LammpsDeck& deck, const std::string& directory) {
   if (::mkdir(directory.c_str(), 0777) != 0 && errno != EEXIST) {
     throw Error("cannot create directory " + directory + ": " + std::strerror(errno));
   }
-  for (const auto& [name, content] : {std::pair<const char*, const std::string*>{kDeckInput, &deck.input},
-                                      {kDeckData, &deck.data}}) {
+  for (const auto& [name, content] :
+       {std::pair<const char*, const std::string*>{kDeckInput, &deck.input}, {kDeckData, &deck.data}}) {
     write_file_atomically(directory + "/" + name, *content);
   }
 }
@@ -932,7 +938,8 @@ LammpsExecutables find_lammps_executables(const LammpsRunner& runner) {
   if (runner.ranks > 1) {
     found.mpirun = find_executable(runner.mpirun);
     if (found.mpirun.empty()) {
-      throw Error("'" + runner.mpirun + "' not found on PATH: install `sudo apt-get install openmpi-bin` "
+      throw Error("'" + runner.mpirun +
+                  "' not found on PATH: install `sudo apt-get install openmpi-bin` "
                   "(a dependency of Debian's lammps package) or use --ranks 1");
     }
   }
@@ -983,8 +990,9 @@ LammpsRunResult run_lammps(const std::string& directory, const LammpsDeck& deck,
     ::unlink(dump.c_str());
     std::string reason = error_line_of_log(read_text(directory + "/" + kDeckLog));
     if (reason.empty()) reason = error_line_of_log(tail);
-    if (reason.empty()) reason = "exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : status) +
-                                 "; last output:\n" + tail;
+    if (reason.empty())
+      reason =
+          "exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : status) + "; last output:\n" + tail;
     throw Error("LAMMPS failed in " + directory + ": " + reason);
   }
   return result;
@@ -1064,7 +1072,8 @@ LammpsVersion parse_lammps_version(const std::string& text, const std::string& f
     if (c != ' ' && c != '\t') compact += c;
   }
   int year = 0, month = 0, day = 0;
-  const bool digits = !compact.empty() && std::all_of(compact.begin(), compact.end(), [](char c) { return c >= '0' && c <= '9'; });
+  const bool digits =
+      !compact.empty() && std::all_of(compact.begin(), compact.end(), [](char c) { return c >= '0' && c <= '9'; });
   if (digits && compact.size() == 8) {
     const int v = std::stoi(compact);
     year = v / 10000;
@@ -1121,9 +1130,10 @@ WallModulusRule wall_modulus_rule(const LammpsVersion& v) {
   WallModulusRule r;
   if (v.release != 0 && v.release < kLammpsGranularRefactor) {
     r.compensate = true;
-    r.description = "LAMMPS " + v.text +
-                    " (before 28 Mar 2023): fix wall/gran computes E_eff = E/(2(1-nu)) for hertz/material, dmt and jkr; "
-                    "the one-material value is E/(2(1-nu^2)), so the wall is given E/(1+nu)";
+    r.description =
+        "LAMMPS " + v.text +
+        " (before 28 Mar 2023): fix wall/gran computes E_eff = E/(2(1-nu)) for hertz/material, dmt and jkr; "
+        "the one-material value is E/(2(1-nu^2)), so the wall is given E/(1+nu)";
   } else if (v.release != 0) {
     r.description = "LAMMPS " + v.text +
                     " (28 Mar 2023 or later): fix wall/gran hertz/material computes E_eff = E/(2(1-nu^2)) "
@@ -1152,7 +1162,8 @@ std::string without_jkr(const std::string& line) {
   std::string out;
   for (std::size_t i = 0; i < words.size(); ++i) {
     if (words[i] == "jkr" && i + 4 < words.size()) {
-      out += (out.empty() ? "" : " ") + std::string("hertz/material ") + words[i + 1] + ' ' + words[i + 2] + ' ' + words[i + 3];
+      out += (out.empty() ? "" : " ") + std::string("hertz/material ") + words[i + 1] + ' ' + words[i + 2] + ' ' +
+             words[i + 3];
       i += 4;
       continue;
     }
@@ -1227,7 +1238,8 @@ SelfCheckDeck make_self_check_deck(const GranularSystem& s, const RunOptions& o,
     check.collisions.push_back(c);
   }
   check.timestep_s = shortest / std::max(kSelfCheckStepsPerCollision, o.steps_per_collision);
-  for (SelfCheckCollision& c : check.collisions) c.tolerance = kSelfCheckErrorPerStep * check.timestep_s / c.collision_s;
+  for (SelfCheckCollision& c : check.collisions)
+    c.tolerance = kSelfCheckErrorPerStep * check.timestep_s / c.collision_s;
   // Each collision in its own column, 8 r_max apart: no body reaches another column within the run.
   const double gap = 3.5 * g * check.timestep_s;  // contact after ~3.5 steps
   const double spacing = 8.0 * rmax, y_pair = 6.0 * rmax;
@@ -1280,7 +1292,8 @@ SelfCheckDeck make_self_check_deck(const GranularSystem& s, const RunOptions& o,
   }
   if (copied == 0) throw Error("make_self_check_deck: no contact lines in the production deck");
   in << "timestep " << check.timestep_s << "\n"
-     << "thermo_style custom step time ke\nthermo_modify norm no flush yes\nthermo " << std::max(1L, check.steps / 10) << "\n"
+     << "thermo_style custom step time ke\nthermo_modify norm no flush yes\nthermo " << std::max(1L, check.steps / 10)
+     << "\n"
      << "run " << check.steps << "\n"
      << "write_dump all custom " << kDeckFinalDump
      << " id type radius mass x y vx vy modify sort id format float %.17g\n";
@@ -1291,15 +1304,18 @@ SelfCheckDeck make_self_check_deck(const GranularSystem& s, const RunOptions& o,
   data.precision(17);
   const int ntypes = K + (s.base == BaseKind::rough ? 1 : 0);
   data << "LAMMPS data file: grainscale self-check of " << s.label << "\n\n"
-       << atoms.size() << " atoms\n" << ntypes << " atom types\n\n"
-       << 0.0 << ' ' << xhi << " xlo xhi\n" << 0.0 << ' ' << yhi << " ylo yhi\n"
+       << atoms.size() << " atoms\n"
+       << ntypes << " atom types\n\n"
+       << 0.0 << ' ' << xhi << " xlo xhi\n"
+       << 0.0 << ' ' << yhi << " ylo yhi\n"
        << -rmax << ' ' << rmax << " zlo zhi\n\nAtoms # sphere\n\n";
   for (std::size_t i = 0; i < atoms.size(); ++i) {
     const Atom3& a = atoms[i];
     data << i + 1 << ' ' << a.type << ' ' << 2.0 * a.r << ' ' << rho << ' ' << a.x << ' ' << a.y << " 0\n";
   }
   data << "\nVelocities\n\n";
-  for (std::size_t i = 0; i < atoms.size(); ++i) data << i + 1 << ' ' << atoms[i].vx << ' ' << atoms[i].vy << " 0 0 0 0\n";
+  for (std::size_t i = 0; i < atoms.size(); ++i)
+    data << i + 1 << ' ' << atoms[i].vx << ' ' << atoms[i].vy << " 0 0 0 0\n";
   check.data = data.str();
   return check;
 }
@@ -1317,7 +1333,8 @@ std::vector<SelfCheckResult> evaluate_self_check(const SelfCheckDeck& deck, cons
     r.collision = c;
     const FinalAtom& a = find(c.id_a);
     // pair: the separation speed along x over the impact speed; wall and frozen base: vy of a.
-    r.measured = c.kind == "pair" ? (find(c.id_b).vx_m_s - a.vx_m_s) / c.impact_speed_m_s : a.vy_m_s / c.impact_speed_m_s;
+    r.measured =
+        c.kind == "pair" ? (find(c.id_b).vx_m_s - a.vx_m_s) / c.impact_speed_m_s : a.vy_m_s / c.impact_speed_m_s;
     r.ok = std::isfinite(r.measured) && std::fabs(r.measured - c.expected_restitution) <= c.tolerance;
     out.push_back(r);
   }
@@ -1334,12 +1351,14 @@ std::vector<SelfCheckResult> run_self_check(const std::string& directory, const 
   LammpsRunner quiet = runner;
   quiet.progress = nullptr;
   run_lammps(directory, as_deck, quiet);
-  const std::vector<SelfCheckResult> results = evaluate_self_check(deck, read_final_dump(directory + "/" + kDeckFinalDump));
+  const std::vector<SelfCheckResult> results =
+      evaluate_self_check(deck, read_final_dump(directory + "/" + kDeckFinalDump));
   std::string failures;
   for (const SelfCheckResult& r : results) {
     if (r.ok) continue;
-    failures += "\n  " + r.collision.pair + ": expected restitution " + format_number(r.collision.expected_restitution) +
-                ", got " + format_number(r.measured) + " (tolerance " + format_number(r.collision.tolerance) + ")";
+    failures += "\n  " + r.collision.pair + ": expected restitution " +
+                format_number(r.collision.expected_restitution) + ", got " + format_number(r.measured) +
+                " (tolerance " + format_number(r.collision.tolerance) + ")";
   }
   if (!failures.empty()) {
     throw Error("LAMMPS self-check failed on LAMMPS " + version_text + " (deck written for " + deck.lammps_version +
@@ -1368,12 +1387,15 @@ std::string self_check_shell(const SelfCheckDeck& deck, const std::string& subdi
      << "    got = ($4 == \"pair\") ? (vx[$3] - vx[$2]) / $5 : vy[$2] / $5\n"
      << "    d = got - $6; if (d < 0) d = -d\n"
      << "    if (!(d <= $7)) { bad = 1; gsub(/_/, \" \", $1)\n"
-     << "      msg = msg sprintf(\"\\n  %s: expected restitution %.6g, got %.6g (tolerance %.2g)\", $1, $6, got, $7) } }\n"
-     << "  END { if (bad) { printf \"LAMMPS self-check failed on LAMMPS %s (deck written for %s):%s\\n\", version, written, msg > \"/dev/stderr\"\n"
-     << "          print \"  the contact lines do not give grainscale'\"'\"'s restitution on this LAMMPS; the production runs were not started\" > \"/dev/stderr\"\n"
+     << "      msg = msg sprintf(\"\\n  %s: expected restitution %.6g, got %.6g (tolerance %.2g)\", $1, $6, got, $7) } "
+        "}\n"
+     << "  END { if (bad) { printf \"LAMMPS self-check failed on LAMMPS %s (deck written for %s):%s\\n\", version, "
+        "written, msg > \"/dev/stderr\"\n"
+     << "          print \"  the contact lines do not give grainscale'\"'\"'s restitution on this LAMMPS; the "
+        "production runs were not started\" > \"/dev/stderr\"\n"
      << "          exit 3 }\n"
-     << "        printf \"self-check passed on LAMMPS %s: %d collisions\\n\", version, FNR }' "
-     << subdir << "/" << kDeckFinalDump << " - <<'EXPECTED'\n";
+     << "        printf \"self-check passed on LAMMPS %s: %d collisions\\n\", version, FNR }' " << subdir << "/"
+     << kDeckFinalDump << " - <<'EXPECTED'\n";
   for (const SelfCheckCollision& c : deck.collisions) {
     std::string pair = c.pair;
     for (char& ch : pair) {

@@ -109,8 +109,8 @@ double jkr_sticking_speed_m_s(double w, double e, double r, double m) {
   // (delta = 0, a0^3 = 2 pi w R*^2 / E*) to separation (d delta/da = 0, as^3 = pi w R*^2/(8 E*))
   // is U = G(a0) - G(as) with the antiderivative G of -F delta'(a) below; U = 0.9355 F_c delta_c.
   const auto G = [&](double a) {
-    return -8.0 * e * std::pow(a, 5) / (15.0 * r * r) + 4.0 / (3.0 * r) * std::sqrt(2.0 * kPi * w * e) * std::pow(a, 3.5) -
-           kPi * w * a * a;
+    return -8.0 * e * std::pow(a, 5) / (15.0 * r * r) +
+           4.0 / (3.0 * r) * std::sqrt(2.0 * kPi * w * e) * std::pow(a, 3.5) - kPi * w * a * a;
   };
   const double a0 = std::cbrt(2.0 * kPi * w * r * r / e);
   const double as = std::cbrt(kPi * w * r * r / (8.0 * e));
@@ -153,9 +153,7 @@ double schiller_naumann_drag_factor(double reynolds) {
   return 1.0 + 0.15 * std::pow(reynolds, 0.687);  // Schiller & Naumann 1933
 }
 
-double stokes_drag_relative_error(double reynolds) {
-  return 1.0 - 1.0 / schiller_naumann_drag_factor(reynolds);
-}
+double stokes_drag_relative_error(double reynolds) { return 1.0 - 1.0 / schiller_naumann_drag_factor(reynolds); }
 
 TerminalSettling settling_terminal_speed_with_correction(double rho_p, double rho_f, double mu, double radius,
                                                          double g) {
@@ -239,8 +237,8 @@ std::optional<std::string> sound_speed_warning(const Body& a, const Body& b, dou
   const double c = std::min(bar_sound_speed_m_s(a.material.youngs_modulus_pa, a.material.density_kg_m3),
                             bar_sound_speed_m_s(b.material.youngs_modulus_pa, b.material.density_kg_m3));
   if (speed <= kQuasiStaticMaxSpeedOverSoundSpeed * c) return std::nullopt;
-  return "impact speed " + brief(speed) + " m/s is " + brief(speed / c) + " of the sound speed sqrt(Y/rho) = " +
-         brief(c) + " m/s (above " + brief(kQuasiStaticMaxSpeedOverSoundSpeed) +
+  return "impact speed " + brief(speed) + " m/s is " + brief(speed / c) +
+         " of the sound speed sqrt(Y/rho) = " + brief(c) + " m/s (above " + brief(kQuasiStaticMaxSpeedOverSoundSpeed) +
          "): outside the quasi-static Hertz model (docs/limits.md)";
 }
 
@@ -255,21 +253,22 @@ std::optional<std::string> damping_warning(const ContactPair& pair, const Physic
 
 std::optional<std::string> yield_warning(const ContactPair& pair, double speed, const CollisionLimitInputs& in) {
   std::optional<double> weakest;
-  for (const auto& [field, y] : {std::pair{"yield_strength1", in.yield_strength1_pa},
-                                 std::pair{"yield_strength2", in.yield_strength2_pa}}) {
+  for (const auto& [field, y] :
+       {std::pair{"yield_strength1", in.yield_strength1_pa}, std::pair{"yield_strength2", in.yield_strength2_pa}}) {
     if (!y) continue;
     require_positive_finite(field, *y, " Pa");
     weakest = weakest ? std::min(*weakest, *y) : *y;
   }
   if (!weakest) return std::nullopt;
-  const double v_y = yield_onset_speed_m_s(pair.effective_modulus_pa, pair.effective_radius_m,
-                                           pair.effective_mass_kg, *weakest);
+  const double v_y =
+      yield_onset_speed_m_s(pair.effective_modulus_pa, pair.effective_radius_m, pair.effective_mass_kg, *weakest);
   if (speed <= v_y) return std::nullopt;
-  const double p0 = hertz_max_pressure_pa(pair.effective_modulus_pa, pair.effective_radius_m,
-                                          pair.effective_mass_kg, speed);
+  const double p0 =
+      hertz_max_pressure_pa(pair.effective_modulus_pa, pair.effective_radius_m, pair.effective_mass_kg, speed);
   return "impact speed " + brief(speed) + " m/s is above the first-yield speed " + brief(v_y) +
          " m/s (yield strength " + brief(*weakest) + " Pa; Hertz pressure p0 = " + brief(p0) + " Pa > " +
-         brief(kVonMisesFirstYieldPressureRatio) + " Y): the contact deforms plastically, outside the elastic "
+         brief(kVonMisesFirstYieldPressureRatio) +
+         " Y): the contact deforms plastically, outside the elastic "
          "Hertz model (docs/limits.md)";
 }
 

@@ -179,8 +179,7 @@ double CollisionEvaluator::solver_rel_tol(double required_accuracy) {
 CollisionEstimate CollisionEvaluator::evaluate(double beta, EndCriterion criterion) {
   check_beta(beta);
   using Source = RestitutionModel::Source;
-  const bool table_fits = master_curve_covers(beta) &&
-                          model_.required_accuracy >= kMasterCurveRelativeErrorBound;
+  const bool table_fits = master_curve_covers(beta) && model_.required_accuracy >= kMasterCurveRelativeErrorBound;
   CollisionEstimate e;
   if (model_.source == Source::master_curve || (model_.source == Source::automatic && table_fits)) {
     e.values = master_curve(beta, criterion);

@@ -31,7 +31,7 @@ using namespace grainscale::detail::master_curve_layout;
 struct Piece {
   double lo = 0.0, hi = 0.0;  // in q (small piece) or t = ln beta
   double coeff[kFunctions][kNodes] = {};
-  double tail = 0.0;          // relative size of the last 4 coefficients (error estimate)
+  double tail = 0.0;  // relative size of the last 4 coefficients (error estimate)
 };
 
 long g_solves = 0;
@@ -171,7 +171,7 @@ int main(int argc, char** argv) {
     std::remove(tmp.c_str());
     return 1;
   }
-  std::fprintf(stderr, "master curve: %ld reference solves in %.2f s; largest tail estimate %.3g\n", g_solves,
-               seconds, worst_tail);
+  std::fprintf(stderr, "master curve: %ld reference solves in %.2f s; largest tail estimate %.3g\n", g_solves, seconds,
+               worst_tail);
   return 0;
 }

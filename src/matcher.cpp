@@ -119,7 +119,8 @@ class Problem {
     if (lambda_free_) v.time_factor = std::clamp(std::exp(x[i]), bound_lo_[i], bound_hi_[i]), ++i;
     if (scene_.has(Effect::gravity)) {
       // Lab gravity n G equals the scaled acceleration G alpha^a lambda^l (the gravity rule).
-      v.time_factor = std::pow(v.centrifuge_factor / std::pow(v.alpha, gravity_alpha_exponent_), 1.0 / gravity_lambda_exponent_);
+      v.time_factor =
+          std::pow(v.centrifuge_factor / std::pow(v.alpha, gravity_alpha_exponent_), 1.0 / gravity_lambda_exponent_);
     }
     return v;
   }
@@ -155,8 +156,10 @@ class Problem {
       cached_ = true;
       const ScaleVariables v = at(x);
       // Conditions share exponents: each power once (the same doubles as one pow per condition).
-      for (std::size_t i = 0; i < alpha_exponents_.size(); ++i) alpha_powers_[i] = std::pow(v.alpha, alpha_exponents_[i]);
-      for (std::size_t i = 0; i < lambda_exponents_.size(); ++i) lambda_powers_[i] = std::pow(v.time_factor, lambda_exponents_[i]);
+      for (std::size_t i = 0; i < alpha_exponents_.size(); ++i)
+        alpha_powers_[i] = std::pow(v.alpha, alpha_exponents_[i]);
+      for (std::size_t i = 0; i < lambda_exponents_.size(); ++i)
+        lambda_powers_[i] = std::pow(v.time_factor, lambda_exponents_[i]);
       std::size_t k[2] = {0, 0};
       for (const Term& t : terms_) {
         if (!t.known) continue;
@@ -367,31 +370,32 @@ std::vector<double> optimise(Problem& p, const MatchOptions& o, OptimizerSummary
     algorithms = one.algorithms;
     p.evaluations += one.evaluations;
   } else {
-  const int evaluations_before = p.evaluations;
-  x = closed_form_start(p);
-  summary.start = "closed-form least-squares optimum of the scale conditions, clipped to the bounds";
-  if (p.has_speed_limit() && p.speed_limit_violation(x.data()) > 0.0) {
-    nlopt::srand(20010701);
-    nlopt::opt global = make_optimizer(nlopt::GN_ISRES, p, o.max_evaluations);
-    StageData d{&p, 1};
-    global.set_min_objective(stage_objective, &d);
-    global.add_inequality_constraint(speed_constraint, &p, 0.0);
-    summary.termination = run(global, x);
-    algorithms.push_back("GN_ISRES");
-    summary.start = "ISRES (the closed-form start breaks the quasi-static limit)";
-  }
-  {
-    nlopt::opt local = make_optimizer(nlopt::LN_COBYLA, p, o.max_evaluations);
-    StageData d{&p, 1};
-    local.set_min_objective(stage_objective, &d);
-    if (p.has_speed_limit()) local.add_inequality_constraint(speed_constraint, &p, 0.0);
-    std::vector<double> step(p.dimension());
-    for (std::size_t i = 0; i < step.size(); ++i) step[i] = std::clamp(0.1 * (p.upper()[i] - p.lower()[i]), 1e-3, 1.0);
-    local.set_initial_step(step);
-    summary.termination = run(local, x);
-    algorithms.push_back("LN_COBYLA");
-  }
-  one = {true, x, summary.start, summary.termination, algorithms, p.evaluations - evaluations_before};
+    const int evaluations_before = p.evaluations;
+    x = closed_form_start(p);
+    summary.start = "closed-form least-squares optimum of the scale conditions, clipped to the bounds";
+    if (p.has_speed_limit() && p.speed_limit_violation(x.data()) > 0.0) {
+      nlopt::srand(20010701);
+      nlopt::opt global = make_optimizer(nlopt::GN_ISRES, p, o.max_evaluations);
+      StageData d{&p, 1};
+      global.set_min_objective(stage_objective, &d);
+      global.add_inequality_constraint(speed_constraint, &p, 0.0);
+      summary.termination = run(global, x);
+      algorithms.push_back("GN_ISRES");
+      summary.start = "ISRES (the closed-form start breaks the quasi-static limit)";
+    }
+    {
+      nlopt::opt local = make_optimizer(nlopt::LN_COBYLA, p, o.max_evaluations);
+      StageData d{&p, 1};
+      local.set_min_objective(stage_objective, &d);
+      if (p.has_speed_limit()) local.add_inequality_constraint(speed_constraint, &p, 0.0);
+      std::vector<double> step(p.dimension());
+      for (std::size_t i = 0; i < step.size(); ++i)
+        step[i] = std::clamp(0.1 * (p.upper()[i] - p.lower()[i]), 1e-3, 1.0);
+      local.set_initial_step(step);
+      summary.termination = run(local, x);
+      algorithms.push_back("LN_COBYLA");
+    }
+    one = {true, x, summary.start, summary.termination, algorithms, p.evaluations - evaluations_before};
   }
   // Stage 2 only when there are stage-2 conditions the candidate knows.
   const std::vector<double> held = p.residuals(x.data(), 1);
@@ -415,7 +419,8 @@ std::vector<double> optimise(Problem& p, const MatchOptions& o, OptimizerSummary
     // Keep stage 2's point only if it really holds stage 1 and improves stage 2.
     bool holds_ok = true;
     const std::vector<double> r1 = p.residuals(x2.data(), 1);
-    for (std::size_t i = 0; i < held.size(); ++i) holds_ok = holds_ok && std::abs(r1[i] - held[i]) <= 2 * kHoldTolerance;
+    for (std::size_t i = 0; i < held.size(); ++i)
+      holds_ok = holds_ok && std::abs(r1[i] - held[i]) <= 2 * kHoldTolerance;
     const bool feasible = !p.has_speed_limit() || p.speed_limit_violation(x2.data()) <= 1e-12;
     if (holds_ok && feasible && p.sum_of_squares(x2.data(), 2) <= p.sum_of_squares(x.data(), 2)) x = x2;
     summary.termination += "; stage 2: " + t;
@@ -477,7 +482,8 @@ std::optional<RestitutionComparison> compare_restitution(const Scene& scene, con
   const ContactPair scaled = same_material_pair(candidate, v.alpha * radius, a_scaled);
   const double length = largest_length_m(scene);
   if (scene.has(Effect::gravity)) {
-    rc.time_unit = "sqrt(L / G), L = largest scene length (" + format_number(length) + " m); scaled: lambda sqrt(L / G)";
+    rc.time_unit =
+        "sqrt(L / G), L = largest scene length (" + format_number(length) + " m); scaled: lambda sqrt(L / G)";
     rc.time_unit_s = std::sqrt(length / *scene.gravity_m_s2);
   } else {
     rc.time_unit = "L / g_max, L = largest scene length (" + format_number(length) + " m); scaled: lambda L / g_max";
@@ -501,7 +507,8 @@ std::optional<RestitutionComparison> compare_restitution(const Scene& scene, con
     for (const CollisionEstimate* e : {&eo, &es}) {
       (e->source == RestitutionModel::Source::solver ? used_solver : used_master) = true;
       if (!e->ended) {
-        warnings.push_back("collision at beta = " + brief(e == &eo ? so.beta : ss.beta) + " did not end: " + e->message);
+        warnings.push_back("collision at beta = " + brief(e == &eo ? so.beta : ss.beta) +
+                           " did not end: " + e->message);
         ok = false;
       }
     }
@@ -520,13 +527,14 @@ std::optional<RestitutionComparison> compare_restitution(const Scene& scene, con
     const double d = std::abs(s.scaled_restitution - s.original_restitution);
     rc.max_abs_diff = std::max(rc.max_abs_diff, d);
     sum += d;
-    rc.original_duration_over_time_unit = std::max(rc.original_duration_over_time_unit, s.original_duration_s / rc.time_unit_s);
-    rc.scaled_duration_over_time_unit = std::max(rc.scaled_duration_over_time_unit, s.scaled_duration_s / rc.scaled_time_unit_s);
+    rc.original_duration_over_time_unit =
+        std::max(rc.original_duration_over_time_unit, s.original_duration_s / rc.time_unit_s);
+    rc.scaled_duration_over_time_unit =
+        std::max(rc.scaled_duration_over_time_unit, s.scaled_duration_s / rc.scaled_time_unit_s);
     if (a_scaled > kViscoelasticMaxDampingOverDuration * s.scaled_physical_duration_s) {
       warnings.push_back("scaled collision at " + brief(s.scaled_impact_speed_m_s) + " m/s: A' = " + brief(a_scaled) +
                          " s > " + format_number(kViscoelasticMaxDampingOverDuration) + " x collision time " +
-                         brief(s.scaled_physical_duration_s) + " s (force end)" +
-                         ", outside the viscoelastic model" +
+                         brief(s.scaled_physical_duration_s) + " s (force end)" + ", outside the viscoelastic model" +
                          (rc.damping_used == "required" ? " (A' assumed = the required value)" : ""));
     }
     rc.samples.push_back(s);
@@ -561,10 +569,12 @@ class UnknownCosts {
       }
       for (const auto& [category, logs] : by_category) {
         if (logs.size() >= 2) {
-          spreads_[{to_string(p), category}] = {to_string(p), category, static_cast<int>(logs.size()), sd(logs), mean(logs)};
+          spreads_[{to_string(p), category}] = {to_string(p), category, static_cast<int>(logs.size()), sd(logs),
+                                                mean(logs)};
         }
       }
-      if (all.size() >= 2) spreads_[{to_string(p), ""}] = {to_string(p), "", static_cast<int>(all.size()), sd(all), mean(all)};
+      if (all.size() >= 2)
+        spreads_[{to_string(p), ""}] = {to_string(p), "", static_cast<int>(all.size()), sd(all), mean(all)};
     }
   }
 
@@ -626,9 +636,8 @@ double unknown_cost(const UnknownSpread& s, double required) {
 }
 
 CandidateMatch match_one_fluid(const Scene& scene, const std::vector<Condition>& conditions,
-                               const SceneMaterial& candidate, const ScaleChoice& choice,
-                               const MatchOptions& o, UnknownCosts& costs,
-                               const std::optional<Fluid>& lab_fluid, StageOne& stage_one) {
+                               const SceneMaterial& candidate, const ScaleChoice& choice, const MatchOptions& o,
+                               UnknownCosts& costs, const std::optional<Fluid>& lab_fluid, StageOne& stage_one) {
   CandidateMatch m;
   m.material = candidate;
   m.category = candidate.category;
@@ -655,7 +664,8 @@ CandidateMatch match_one_fluid(const Scene& scene, const std::vector<Condition>&
       ++m.known_conditions;
     } else {
       m.unknown_conditions.push_back(c.condition.subject + " " + to_string(c.condition.property));
-      m.assumed_cost += unknown_cost(costs.spread(c.condition.property, candidate.category), c.condition.required_value);
+      m.assumed_cost +=
+          unknown_cost(costs.spread(c.condition.property, candidate.category), c.condition.required_value);
     }
     if (c.condition.property == Property::damping) {
       m.damping_checked = m.damping_checked.value_or(true) && c.log_ratio.has_value();
@@ -677,17 +687,17 @@ void add_restitution(const Scene& scene, CandidateMatch& m, const MatchOptions& 
 // first yield (the viscoelastic model does not hold), a lab particle radius outside the lab's
 // bounds. The reasons demote it below every plausible candidate.
 void check_plausibility(const Scene& scene, CandidateMatch& m) {
-  if (scene.impact_speeds) m.lab_max_impact_speed_m_s = scene.impact_speeds->max_m_s * m.scale.alpha / m.scale.time_factor;
+  if (scene.impact_speeds)
+    m.lab_max_impact_speed_m_s = scene.impact_speeds->max_m_s * m.scale.alpha / m.scale.time_factor;
   if (!scene.particle_radius_m) return;
   const double lab_radius = m.scale.alpha * *scene.particle_radius_m;
   const LabLimits& lab = scene.lab;
   if ((lab.min_particle_radius_m && lab_radius < *lab.min_particle_radius_m * (1 - 1e-12)) ||
       (lab.max_particle_radius_m && lab_radius > *lab.max_particle_radius_m * (1 + 1e-12))) {
-    m.demotion_reasons.push_back("lab particle radius " + brief(lab_radius) + " m is outside the lab bounds /lab (" +
-                                 (lab.min_particle_radius_m ? brief(*lab.min_particle_radius_m) : std::string("-")) +
-                                 " to " +
-                                 (lab.max_particle_radius_m ? brief(*lab.max_particle_radius_m) : std::string("-")) +
-                                 " m)");
+    m.demotion_reasons.push_back(
+        "lab particle radius " + brief(lab_radius) + " m is outside the lab bounds /lab (" +
+        (lab.min_particle_radius_m ? brief(*lab.min_particle_radius_m) : std::string("-")) + " to " +
+        (lab.max_particle_radius_m ? brief(*lab.max_particle_radius_m) : std::string("-")) + " m)");
   }
   if (!scene.has(Effect::hertz) || !m.lab_max_impact_speed_m_s) return;
   m.lab_yield_speed_m_s = first_yield_speed_m_s(m.material, lab_radius);
@@ -717,10 +727,11 @@ double known_objective(const std::vector<Condition>& conditions, const SceneMate
   double s = 0.0;
   for (const Condition& c : conditions) {
     const bool environment = c.subject == "environment";
-    const std::optional<double> value =
-        environment ? std::optional<double>(v.centrifuge_factor * c.original_value) : property_value(c.property, candidate, lab_fluid);
+    const std::optional<double> value = environment ? std::optional<double>(v.centrifuge_factor * c.original_value)
+                                                    : property_value(c.property, candidate, lab_fluid);
     if (!value) continue;
-    const double required = c.original_value * (std::pow(v.alpha, c.alpha_exponent) * std::pow(v.time_factor, c.lambda_exponent));
+    const double required =
+        c.original_value * (std::pow(v.alpha, c.alpha_exponent) * std::pow(v.time_factor, c.lambda_exponent));
     const double r = std::log(*value / required);
     s += r * r;
   }
@@ -749,11 +760,12 @@ CandidateMatch match_one(const Scene& scene, const SceneMaterial& candidate, con
   for (const FluidRecord& f : o.lab_fluids) {
     if (scene.has(Effect::stokes_drag) && !f.dynamic_viscosity_pa_s) continue;
     if (scene.has(Effect::buoyancy) && !f.density_kg_m3) continue;
-    screened.emplace_back(known_objective(conditions, candidate, Fluid{f.dynamic_viscosity_pa_s, f.density_kg_m3}, base.scale), &f);
+    screened.emplace_back(known_objective(conditions, candidate, Fluid{f.dynamic_viscosity_pa_s, f.density_kg_m3},
+                                          base.scale),
+                          &f);
   }
   if (screened.empty()) return base;
-  std::stable_sort(screened.begin(), screened.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::stable_sort(screened.begin(), screened.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   std::optional<CandidateMatch> best;
   for (std::size_t i = 0; i < screened.size() && i < kFluidShortlist; ++i) {
     const FluidRecord& f = *screened[i].second;
@@ -792,7 +804,8 @@ bool practical_order(const CandidateMatch& a, const CandidateMatch& b) {
   if (a.unknown_conditions.size() != b.unknown_conditions.size()) {
     return a.unknown_conditions.size() < b.unknown_conditions.size();
   }
-  if (a.scale.centrifuge_factor != b.scale.centrifuge_factor) return a.scale.centrifuge_factor < b.scale.centrifuge_factor;
+  if (a.scale.centrifuge_factor != b.scale.centrifuge_factor)
+    return a.scale.centrifuge_factor < b.scale.centrifuge_factor;
   if (a.scale.alpha != b.scale.alpha) return a.scale.alpha > b.scale.alpha;
   return a.material.name < b.material.name;
 }
@@ -871,7 +884,8 @@ void mark_near_ties(std::vector<CandidateMatch>& c, double relative) {
       if (w != k) window.push_back(order[w]);
     }
     std::sort(window.begin(), window.end());  // by rank
-    for (std::size_t w = 0; w < window.size() && w < kNearTieNames; ++w) m.near_tie_with.push_back(c[window[w]].material.name);
+    for (std::size_t w = 0; w < window.size() && w < kNearTieNames; ++w)
+      m.near_tie_with.push_back(c[window[w]].material.name);
   }
 }
 
@@ -921,8 +935,7 @@ std::optional<double> first_yield_speed_m_s(const SceneMaterial& material, doubl
                                *material.yield_strength_pa);
 }
 
-double relative_uncertainty(Property property, const SceneMaterial& m,
-                            const std::optional<FluidRecord>& fluid_record) {
+double relative_uncertainty(Property property, const SceneMaterial& m, const std::optional<FluidRecord>& fluid_record) {
   constexpr double rho = 0.02;  // density, relative
   switch (property) {
     case Property::gravity_acceleration: return 0.0;
@@ -1071,14 +1084,16 @@ void MatchOptions::validate() const {
     throw InputError("speed_samples = " + std::to_string(speed_samples) + " is out of range: must lie in [2, 1000]");
   }
   if (!(near_tie_relative >= 0.0 && near_tie_relative <= 1.0)) {
-    throw InputError("near_tie_relative = " + format_number(near_tie_relative) + " is out of range: must lie in [0, 1]");
+    throw InputError("near_tie_relative = " + format_number(near_tie_relative) +
+                     " is out of range: must lie in [0, 1]");
   }
   if (!(max_speed_over_sound_speed > 0.0 && max_speed_over_sound_speed <= 1.0)) {
     throw InputError("max_speed_over_sound_speed = " + format_number(max_speed_over_sound_speed) +
                      " is out of range: must lie in (0, 1]");
   }
   if (max_evaluations < 10 || max_evaluations > 1000000) {
-    throw InputError("max_evaluations = " + std::to_string(max_evaluations) + " is out of range: must lie in [10, 1e6]");
+    throw InputError("max_evaluations = " + std::to_string(max_evaluations) +
+                     " is out of range: must lie in [10, 1e6]");
   }
   if (uncertainty_samples < 0 || uncertainty_samples > 1000000) {
     throw InputError("uncertainty_samples = " + std::to_string(uncertainty_samples) +

@@ -20,8 +20,8 @@ bool blank(const std::string& s) {
 }
 
 bool has_edge_space(const std::string& s) {
-  return !s.empty() && (std::isspace(static_cast<unsigned char>(s.front())) ||
-                        std::isspace(static_cast<unsigned char>(s.back())));
+  return !s.empty() &&
+         (std::isspace(static_cast<unsigned char>(s.front())) || std::isspace(static_cast<unsigned char>(s.back())));
 }
 
 bool has_control_character(const std::string& s) {
@@ -70,8 +70,8 @@ void check_word(const std::string& ctx, const char* field, const std::string& wo
 const char* to_string(MaterialOrigin origin) { return origin == MaterialOrigin::shipped ? "shipped" : "user"; }
 
 const std::vector<std::string>& material_categories() {
-  static const std::vector<std::string> categories{"metal",   "ceramic",   "glass", "mineral", "polymer",
-                                                   "elastomer", "ice", "wood",  "other"};
+  static const std::vector<std::string> categories{"metal",     "ceramic", "glass", "mineral", "polymer",
+                                                   "elastomer", "ice",     "wood",  "other"};
   return categories;
 }
 
@@ -160,7 +160,8 @@ void Material::validate(const std::string& ctx) const {
                  "yield_strength_source");
   if (yield_strength_uncertainty_pa) {
     require_positive("yield_strength_uncertainty_pa", *yield_strength_uncertainty_pa, "Pa", ctx);
-    if (!yield_strength_pa) throw InputError(ctx + "yield_strength_uncertainty_pa is set but yield_strength_pa is empty");
+    if (!yield_strength_pa)
+      throw InputError(ctx + "yield_strength_uncertainty_pa is set but yield_strength_pa is empty");
   }
   if (surface_energy_uncertainty_j_m2) {
     require_positive("surface_energy_uncertainty_j_m2", *surface_energy_uncertainty_j_m2, "J/m^2", ctx);
@@ -169,8 +170,9 @@ void Material::validate(const std::string& ctx) const {
     }
   }
   if (blank(source)) {
-    throw InputError(ctx + "source is empty: the source of youngs_modulus_pa, poisson_ratio and "
-                           "density_kg_m3 is required");
+    throw InputError(ctx +
+                     "source is empty: the source of youngs_modulus_pa, poisson_ratio and "
+                     "density_kg_m3 is required");
   }
 }
 

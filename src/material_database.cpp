@@ -64,18 +64,14 @@ std::string read_text_file(const std::string& path) {
   return read_input_file(path, "materials file", kMaxDataFileBytes);
 }
 
-std::string lower_extension(const std::string& path) {
-  return detail::name_key(fs::path(path).extension().string());
-}
+std::string lower_extension(const std::string& path) { return detail::name_key(fs::path(path).extension().string()); }
 
 }  // namespace
 
 static_assert(MaterialDatabase::kSchemaVersion == detail::kNewestSchemaVersion,
               "the public schema version is the one of the table code (material_table.hpp)");
 
-bool ValueRange::contains(double value) const {
-  return (!min || value >= *min) && (!max || value <= *max);
-}
+bool ValueRange::contains(double value) const { return (!min || value >= *min) && (!max || value <= *max); }
 
 void MaterialFilter::validate() const {
   if (category) {
@@ -92,7 +88,8 @@ void MaterialFilter::validate() const {
     }
     if (r.min && r.max && *r.min > *r.max) {
       throw InputError(std::string(field) + " range is empty: min = " + format_number(*r.min) +
-                       " > max = " + format_number(*r.max), field);
+                           " > max = " + format_number(*r.max),
+                       field);
     }
   };
   check(youngs_modulus_pa, "youngs_modulus_pa");
@@ -169,8 +166,7 @@ struct MaterialDatabase::Impl {
       std::error_code ec;
       if (!parent.empty() && !fs::exists(parent, ec)) {
         if (!options.create_parent_directories) {
-          throw DatabaseError(user_label() + ": cannot create it: directory '" + parent.string() +
-                              "' does not exist");
+          throw DatabaseError(user_label() + ": cannot create it: directory '" + parent.string() + "' does not exist");
         }
         fs::create_directories(parent, ec);
         if (ec) {
@@ -186,7 +182,8 @@ struct MaterialDatabase::Impl {
       check_user_schema();  // another process may have created it a moment ago
     }
     if (sqlite3_db_readonly(user.get(), "main") == 1) {
-      throw DatabaseError(user_label() + " is read-only (check the file's permissions): attempt to write a readonly database");
+      throw DatabaseError(user_label() +
+                          " is read-only (check the file's permissions): attempt to write a readonly database");
     }
     // WAL lets readers proceed while another process writes; the mode is stored in the file.
     Statement wal(user, "PRAGMA journal_mode = WAL");
@@ -211,12 +208,10 @@ struct MaterialDatabase::Impl {
   // Inside the write transaction: version 1 -> 2 adds six nullable columns and two tables; the
   // rows stay as they are (their new fields are unknown).
   void upgrade_from_version_one() {
-    for (const char* column : {"damping_uncertainty_s REAL CHECK (damping_uncertainty_s IS NULL OR damping_uncertainty_s > 0)",
-                               "damping_flag TEXT",
-                               "yield_strength_pa REAL CHECK (yield_strength_pa IS NULL OR yield_strength_pa > 0)",
-                               "yield_strength_uncertainty_pa REAL",
-                               "yield_strength_source TEXT",
-                               "surface_energy_uncertainty_j_m2 REAL"}) {
+    for (const char* column :
+         {"damping_uncertainty_s REAL CHECK (damping_uncertainty_s IS NULL OR damping_uncertainty_s > 0)",
+          "damping_flag TEXT", "yield_strength_pa REAL CHECK (yield_strength_pa IS NULL OR yield_strength_pa > 0)",
+          "yield_strength_uncertainty_pa REAL", "yield_strength_source TEXT", "surface_energy_uncertainty_j_m2 REAL"}) {
       user.exec(("ALTER TABLE materials ADD COLUMN " + std::string(column)).c_str(),
                 "cannot upgrade the schema from version 1");
     }
@@ -260,8 +255,7 @@ Material MaterialDatabase::get(const std::string& name) const {
     }
     if (best <= std::max<std::size_t>(2, key.size() / 4)) scored.emplace_back(best, m.name);
   }
-  std::stable_sort(scored.begin(), scored.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::stable_sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   std::string hint;
   for (std::size_t i = 0; i < scored.size() && i < 3; ++i) hint += (i ? ", '" : "'") + scored[i].second + "'";
   throw InputError("unknown material '" + name + "'" +
@@ -349,9 +343,7 @@ void MaterialDatabase::add(Material material) {
 }
 
 std::size_t MaterialDatabase::add_all(std::vector<Material> materials, const std::vector<std::string>& row_labels) {
-  auto label_of = [&](std::size_t i) {
-    return i < row_labels.size() ? row_labels[i] : "row " + std::to_string(i + 1);
-  };
+  auto label_of = [&](std::size_t i) { return i < row_labels.size() ? row_labels[i] : "row " + std::to_string(i + 1); };
   for (std::size_t i = 0; i < materials.size(); ++i) {
     materials[i].origin = MaterialOrigin::user;
     materials[i].validate(label_of(i) + ": ");

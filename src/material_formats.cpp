@@ -70,7 +70,8 @@ std::optional<double> json_optional_number(const json& obj, const char* key, con
   const auto it = obj.find(key);
   if (it == obj.end() || it->is_null()) return std::nullopt;
   if (!it->is_number()) {
-    throw InputError(ctx + key + " (" + pointer + "/" + key + ") must be a number or null, got " + detail::json_excerpt(*it));
+    throw InputError(ctx + key + " (" + pointer + "/" + key + ") must be a number or null, got " +
+                     detail::json_excerpt(*it));
   }
   return it->get<double>();
 }
@@ -79,7 +80,8 @@ std::string json_optional_text(const json& obj, const char* key, const std::stri
   const auto it = obj.find(key);
   if (it == obj.end() || it->is_null()) return {};
   if (!it->is_string()) {
-    throw InputError(ctx + key + " (" + pointer + "/" + key + ") must be a string or null, got " + detail::json_excerpt(*it));
+    throw InputError(ctx + key + " (" + pointer + "/" + key + ") must be a string or null, got " +
+                     detail::json_excerpt(*it));
   }
   return it->get<std::string>();
 }
@@ -91,13 +93,30 @@ void require_key(const json& obj, const char* key, const std::string& ctx, const
 }
 
 Material material_of_json(const json& obj, const std::string& ctx, const std::string& pointer) {
-  static const std::set<std::string> allowed{
-      "name",           "aliases",  "category",       "youngs_modulus_pa",   "poisson_ratio",
-      "density_kg_m3",  "damping_s", "damping_source", "friction",            "friction_source",
-      "surface_energy_j_m2", "surface_energy_source", "restitution", "restitution_source", "source",
-      "notes",          "origin",   "elastic_constant_m2_s2", "damping_uncertainty_s", "damping_flag",
-      "yield_strength_pa", "yield_strength_uncertainty_pa", "yield_strength_source",
-      "surface_energy_uncertainty_j_m2"};
+  static const std::set<std::string> allowed{"name",
+                                             "aliases",
+                                             "category",
+                                             "youngs_modulus_pa",
+                                             "poisson_ratio",
+                                             "density_kg_m3",
+                                             "damping_s",
+                                             "damping_source",
+                                             "friction",
+                                             "friction_source",
+                                             "surface_energy_j_m2",
+                                             "surface_energy_source",
+                                             "restitution",
+                                             "restitution_source",
+                                             "source",
+                                             "notes",
+                                             "origin",
+                                             "elastic_constant_m2_s2",
+                                             "damping_uncertainty_s",
+                                             "damping_flag",
+                                             "yield_strength_pa",
+                                             "yield_strength_uncertainty_pa",
+                                             "yield_strength_source",
+                                             "surface_energy_uncertainty_j_m2"};
   if (!obj.is_object()) throw InputError(ctx + "(" + pointer + ") must be an object, got " + detail::json_excerpt(obj));
   for (const auto& item : obj.items()) {
     if (!allowed.count(item.key())) {
@@ -168,8 +187,8 @@ std::vector<Material> parse_materials_csv(const std::string& text, const std::st
     bool known = false;
     for (const char* c : kMaterialColumns) known = known || header[i] == c;
     if (!known) {
-      throw InputError(file_label + " line 1 (header): unknown column '" + header[i] + "' (allowed: " +
-                       column_list() + ")");
+      throw InputError(file_label + " line 1 (header): unknown column '" + header[i] + "' (allowed: " + column_list() +
+                       ")");
     }
     if (!index.emplace(header[i], i).second) {
       throw InputError(file_label + " line 1 (header): column '" + header[i] + "' appears twice");
@@ -286,31 +305,30 @@ std::string materials_to_csv(const std::vector<Material>& materials) {
   for (std::size_t i = 0; i < kMaterialColumns.size(); ++i) out += (i ? "," : "") + std::string(kMaterialColumns[i]);
   out += '\n';
   for (const auto& m : materials) {
-    const std::vector<std::string> fields{
-        m.name,
-        detail::join_aliases(m.aliases),
-        m.category,
-        csv_number(m.youngs_modulus_pa),
-        csv_optional(m.poisson_ratio),
-        csv_number(m.density_kg_m3),
-        csv_optional(m.damping_s),
-        m.damping_source,
-        csv_optional(m.friction),
-        m.friction_source,
-        csv_optional(m.surface_energy_j_m2),
-        m.surface_energy_source,
-        m.restitution ? csv_number(m.restitution->value) : std::string(),
-        csv_optional(m.restitution ? m.restitution->speed_m_s : std::nullopt),
-        csv_optional(m.restitution ? m.restitution->radius_m : std::nullopt),
-        m.restitution_source,
-        m.source,
-        m.notes,
-        csv_optional(m.damping_uncertainty_s),
-        m.damping_flag,
-        csv_optional(m.yield_strength_pa),
-        csv_optional(m.yield_strength_uncertainty_pa),
-        m.yield_strength_source,
-        csv_optional(m.surface_energy_uncertainty_j_m2)};
+    const std::vector<std::string> fields{m.name,
+                                          detail::join_aliases(m.aliases),
+                                          m.category,
+                                          csv_number(m.youngs_modulus_pa),
+                                          csv_optional(m.poisson_ratio),
+                                          csv_number(m.density_kg_m3),
+                                          csv_optional(m.damping_s),
+                                          m.damping_source,
+                                          csv_optional(m.friction),
+                                          m.friction_source,
+                                          csv_optional(m.surface_energy_j_m2),
+                                          m.surface_energy_source,
+                                          m.restitution ? csv_number(m.restitution->value) : std::string(),
+                                          csv_optional(m.restitution ? m.restitution->speed_m_s : std::nullopt),
+                                          csv_optional(m.restitution ? m.restitution->radius_m : std::nullopt),
+                                          m.restitution_source,
+                                          m.source,
+                                          m.notes,
+                                          csv_optional(m.damping_uncertainty_s),
+                                          m.damping_flag,
+                                          csv_optional(m.yield_strength_pa),
+                                          csv_optional(m.yield_strength_uncertainty_pa),
+                                          m.yield_strength_source,
+                                          csv_optional(m.surface_energy_uncertainty_j_m2)};
     for (std::size_t i = 0; i < fields.size(); ++i) out += (i ? "," : "") + detail::csv_field(fields[i]);
     out += '\n';
   }

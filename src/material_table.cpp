@@ -10,15 +10,15 @@
 namespace grainscale::detail {
 namespace {
 
-#define GRAINSCALE_MATERIAL_COLUMNS                                                                     \
-  "name, aliases, category, youngs_modulus_pa, poisson_ratio, density_kg_m3, damping_s, "              \
-  "damping_source, friction, friction_source, surface_energy_j_m2, surface_energy_source, restitution, " \
-  "restitution_speed_m_s, restitution_radius_m, restitution_source, source, notes, damping_uncertainty_s, "  \
-  "damping_flag, yield_strength_pa, yield_strength_uncertainty_pa, yield_strength_source, "             \
+#define GRAINSCALE_MATERIAL_COLUMNS                                                                         \
+  "name, aliases, category, youngs_modulus_pa, poisson_ratio, density_kg_m3, damping_s, "                   \
+  "damping_source, friction, friction_source, surface_energy_j_m2, surface_energy_source, restitution, "    \
+  "restitution_speed_m_s, restitution_radius_m, restitution_source, source, notes, damping_uncertainty_s, " \
+  "damping_flag, yield_strength_pa, yield_strength_uncertainty_pa, yield_strength_source, "                 \
   "surface_energy_uncertainty_j_m2"
 // A version-1 database lacks the last six columns: they read as NULL.
-#define GRAINSCALE_MATERIAL_COLUMNS_V1                                                                  \
-  "name, aliases, category, youngs_modulus_pa, poisson_ratio, density_kg_m3, damping_s, "              \
+#define GRAINSCALE_MATERIAL_COLUMNS_V1                                                                   \
+  "name, aliases, category, youngs_modulus_pa, poisson_ratio, density_kg_m3, damping_s, "                \
   "damping_source, friction, friction_source, surface_energy_j_m2, surface_energy_source, restitution, " \
   "restitution_speed_m_s, restitution_radius_m, restitution_source, source, notes, NULL, NULL, NULL, "   \
   "NULL, NULL, NULL"
@@ -28,8 +28,8 @@ namespace {
 // `name` is declared COLLATE NOCASE, so `=` ignores ASCII case.
 #define GRAINSCALE_SELECT_BY_NAME(columns) "SELECT " columns ", id FROM materials WHERE name = ?1 ORDER BY id"
 // Candidates only; the alias match is confirmed in C++ on the split list.
-#define GRAINSCALE_SELECT_BY_ALIAS(columns)                                                             \
-  "SELECT " columns                                                                                     \
+#define GRAINSCALE_SELECT_BY_ALIAS(columns)                                                                  \
+  "SELECT " columns                                                                                          \
   ", id FROM materials WHERE instr(';' || lower(coalesce(aliases, '')) || ';', ';' || lower(?1) || ';') > 0" \
   " ORDER BY id"
 constexpr const char* kInsert = "INSERT INTO materials (" GRAINSCALE_MATERIAL_COLUMNS
@@ -256,12 +256,14 @@ bool has_table(const Connection& db, const char* table) {
 }
 }  // namespace
 
-std::vector<RestitutionRecord> read_restitution_records(const Connection& db, const std::optional<std::string>& material) {
+std::vector<RestitutionRecord> read_restitution_records(const Connection& db,
+                                                        const std::optional<std::string>& material) {
   std::vector<RestitutionRecord> out;
   if (!has_table(db, "restitution_measurements")) return out;
   const std::string sql =
-      std::string("SELECT material, counterpart_kind, counterpart, impact_speed_m_s, radius_m, restitution, "
-                  "restitution_uncertainty, source, provenance, notes, id FROM restitution_measurements") +
+      std::string(
+          "SELECT material, counterpart_kind, counterpart, impact_speed_m_s, radius_m, restitution, "
+          "restitution_uncertainty, source, provenance, notes, id FROM restitution_measurements") +
       (material ? " WHERE material = ?1" : "") + " ORDER BY id";
   Statement s(db, sql.c_str());
   if (material) s.bind(1, *material);

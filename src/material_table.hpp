@@ -18,15 +18,30 @@ namespace grainscale::detail {
 /// that schema version 2 added (the shipped CSV leaves them out: yield strengths, surface-energy
 /// uncertainties and fitted damping come from their own files in materials_db/).
 inline constexpr std::size_t kShippedCsvColumns = 18;
-inline constexpr std::array<const char*, 24> kMaterialColumns{
-    "name",                "aliases",          "category",
-    "youngs_modulus_pa",   "poisson_ratio",    "density_kg_m3",
-    "damping_s",           "damping_source",   "friction",
-    "friction_source",     "surface_energy_j_m2", "surface_energy_source",
-    "restitution",         "restitution_speed_m_s", "restitution_radius_m",
-    "restitution_source",  "source",           "notes",
-    "damping_uncertainty_s", "damping_flag",    "yield_strength_pa",
-    "yield_strength_uncertainty_pa", "yield_strength_source", "surface_energy_uncertainty_j_m2"};
+inline constexpr std::array<const char*, 24> kMaterialColumns{"name",
+                                                              "aliases",
+                                                              "category",
+                                                              "youngs_modulus_pa",
+                                                              "poisson_ratio",
+                                                              "density_kg_m3",
+                                                              "damping_s",
+                                                              "damping_source",
+                                                              "friction",
+                                                              "friction_source",
+                                                              "surface_energy_j_m2",
+                                                              "surface_energy_source",
+                                                              "restitution",
+                                                              "restitution_speed_m_s",
+                                                              "restitution_radius_m",
+                                                              "restitution_source",
+                                                              "source",
+                                                              "notes",
+                                                              "damping_uncertainty_s",
+                                                              "damping_flag",
+                                                              "yield_strength_pa",
+                                                              "yield_strength_uncertainty_pa",
+                                                              "yield_strength_source",
+                                                              "surface_energy_uncertainty_j_m2"};
 
 /// Aliases as stored: joined by ';' (empty when none).
 std::string join_aliases(const std::vector<std::string>& aliases);
@@ -53,12 +68,12 @@ class MaterialInserter {
 
 /// Sets damping_s and damping_source of the row named `name` (NOCASE); DatabaseError unless
 /// exactly one row changed.
-void update_damping(const Connection& db, const std::string& name, double damping_s,
-                    const std::string& damping_source);
+void update_damping(const Connection& db, const std::string& name, double damping_s, const std::string& damping_source);
 
 /// Restitution records (of `material` when given, NOCASE; all otherwise), in id order; none when
 /// the database predates the table (schema version 1).
-std::vector<RestitutionRecord> read_restitution_records(const Connection& db, const std::optional<std::string>& material);
+std::vector<RestitutionRecord> read_restitution_records(const Connection& db,
+                                                        const std::optional<std::string>& material);
 void insert_restitution_records(const Connection& db, const std::vector<RestitutionRecord>& records);
 /// Fluids in id order; none before schema version 2.
 std::vector<FluidRecord> read_fluids(const Connection& db);

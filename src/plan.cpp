@@ -55,9 +55,9 @@ std::string fluid_mismatch_warning(const Scene& scene, const CandidateMatch& bes
     std::snprintf(buf, sizeof buf, " %+.1f %%", *m.percent);
     list += (list.empty() ? "" : ",") + std::string(" ") + to_string(m.condition.property) + buf;
   }
-  const std::string fluid = best.lab_fluid ? "the best listed lab fluid, " + best.lab_fluid->label() + "," :
-                            scene.fluid ? std::string("the scene's own fluid (no lab fluids to choose from)") :
-                                          std::string("no fluid");
+  const std::string fluid = best.lab_fluid ? "the best listed lab fluid, " + best.lab_fluid->label() + ","
+                            : scene.fluid  ? std::string("the scene's own fluid (no lab fluids to choose from)")
+                                           : std::string("no fluid");
   return "no lab fluid meets the fluid conditions within " + format_number(100.0 * tolerance) + " % with " +
          best.material.name + ": " + fluid + " leaves" + list;
 }
@@ -139,7 +139,8 @@ Plan make_plan(const Scene& scene, const MaterialDatabase& db, const PlanOptions
   for (const std::string& w : best.warnings) p.warnings.push_back("recommended (" + best.material.name + "): " + w);
   if (!best.near_tie_with.empty()) {
     std::string list;
-    for (std::size_t i = 0; i < best.near_tie_with.size() && i < 5; ++i) list += (i ? "; " : "") + best.near_tie_with[i];
+    for (std::size_t i = 0; i < best.near_tie_with.size() && i < 5; ++i)
+      list += (i ? "; " : "") + best.near_tie_with[i];
     if (best.near_tie_with.size() > 5) {
       list += "; and " + std::to_string(best.near_tie_with.size() - 5) + " more (candidates[0].near_tie_with)";
     }
@@ -169,8 +170,9 @@ Plan make_plan(const Scene& scene, const MaterialDatabase& db, const PlanOptions
     if (best.material.damping_flag == "single_point") {
       p.damping_note += " (fitted to a single restitution measurement: the viscoelastic law itself was not tested)";
     } else if (best.material.damping_flag == "inconsistent") {
-      p.damping_note += " (but its fit is flagged inconsistent: the measurements do not follow the viscoelastic law, "
-                        "e.g. a plastic or adhesive regime)";
+      p.damping_note +=
+          " (but its fit is flagged inconsistent: the measurements do not follow the viscoelastic law, "
+          "e.g. a plastic or adhesive regime)";
       p.warnings.push_back("the damping constant of " + best.material.name +
                            " comes from a fit flagged inconsistent with the viscoelastic law");
     }

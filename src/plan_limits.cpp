@@ -25,7 +25,9 @@ ContactPair equal_spheres(const SceneMaterial& m, double radius_m) {
   return make_contact(b, b, 0.0);
 }
 
-double sphere_mass_kg(const SceneMaterial& m, double radius_m) { return 4.0 / 3.0 * M_PI * std::pow(radius_m, 3) * m.density_kg_m3; }
+double sphere_mass_kg(const SceneMaterial& m, double radius_m) {
+  return 4.0 / 3.0 * M_PI * std::pow(radius_m, 3) * m.density_kg_m3;
+}
 
 double largest_length_m(const Scene& s) {
   double largest = s.particle_radius_m ? 2.0 * *s.particle_radius_m : 0.0;
@@ -72,15 +74,15 @@ std::string yield_bound_note(const System& o, const std::string& category, const
   const double v_lo = *first_yield_speed_m_s(weak, o.radius_m), v_hi = *first_yield_speed_m_s(strong, o.radius_m);
   return "; with the yield strengths of the database's " +
          (named.empty() ? category + " rows" : "rows named '" + o.material->name + "'") + " (" +
-         brief(*weak.yield_strength_pa) + " Pa, " + (*lo)->name + ", to " + brief(*strong.yield_strength_pa) +
-         " Pa, " + (*hi)->name + ") it would first yield above " + brief(v_lo) + " to " + brief(v_hi) +
+         brief(*weak.yield_strength_pa) + " Pa, " + (*lo)->name + ", to " + brief(*strong.yield_strength_pa) + " Pa, " +
+         (*hi)->name + ") it would first yield above " + brief(v_lo) + " to " + brief(v_hi) +
          " m/s (the scene's impact speeds reach " + brief(o.max_speed_m_s) + " m/s)";
 }
 
 // The rows yield_bound_note can pick for the original material: the same test as there.
 bool bounds_yield_of(const SceneMaterial& original, const std::string& key, const Material& m) {
-  return m.yield_strength_pa &&
-         (lower(m.name).find(key) != std::string::npos || (!original.category.empty() && m.category == original.category));
+  return m.yield_strength_pa && (lower(m.name).find(key) != std::string::npos ||
+                                 (!original.category.empty() && m.category == original.category));
 }
 
 void assess_yield(const Scene& scene, const System& o, const System& l, const CandidateMatch& best,
@@ -97,14 +99,17 @@ void assess_yield(const Scene& scene, const System& o, const System& l, const Ca
                                : ", above the scene's impact speeds"));
     if (plastic) warnings.push_back("original system: " + p.notes.back());
   } else {
-    p.notes.push_back("the original " + name + " has no yield strength in the database, so its first-yield speed is "
-                      "not known" + yield_bound_note(o, o.material->category, rows));
+    p.notes.push_back("the original " + name +
+                      " has no yield strength in the database, so its first-yield speed is "
+                      "not known" +
+                      yield_bound_note(o, o.material->category, rows));
   }
   if (p.lab_yield_speed_m_s) {
     p.notes.push_back("the recommended " + best.material.name + " first yields above " + brief(*p.lab_yield_speed_m_s) +
                       " m/s (lab impact speeds up to " + brief(l.max_speed_m_s) + " m/s)");
   } else if (scene.has(Effect::hertz)) {
-    p.notes.push_back("the recommended " + best.material.name + " has no yield strength: plasticity of the lab "
+    p.notes.push_back("the recommended " + best.material.name +
+                      " has no yield strength: plasticity of the lab "
                       "collisions was not checked");
   }
 }
@@ -125,7 +130,8 @@ void assess_fluid(const Scene& scene, const System& s, bool lab, PlanLimits& p, 
                        ": collisions are lubricated and barely rebound, so the dry restitutions do not apply");
   }
   if (!s.fluid->density_kg_m3 || *s.fluid->density_kg_m3 == rho_p) {
-    p.notes.push_back(who + " fluid density unknown (or equal to the particles'): settling Reynolds number not computed");
+    p.notes.push_back(who +
+                      " fluid density unknown (or equal to the particles'): settling Reynolds number not computed");
     return;
   }
   const TerminalSettling t =
@@ -144,19 +150,22 @@ void assess_adhesion(const Scene& scene, const System& s, bool lab, double toler
   if (!scene.has(Effect::cohesion_jkr)) return;
   const std::string who = lab ? "lab" : "original";
   if (!s.material->surface_energy_j_m2) {
-    p.notes.push_back(who + " " + s.material->name + ": surface energy unknown, sticking speed and Bond number not computed");
+    p.notes.push_back(who + " " + s.material->name +
+                      ": surface energy unknown, sticking speed and Bond number not computed");
     return;
   }
   const double w = work_of_adhesion_same_material_j_m2(*s.material->surface_energy_j_m2);
   const ContactPair pair = equal_spheres(*s.material, s.radius_m);
-  const double vs = jkr_sticking_speed_m_s(w, pair.effective_modulus_pa, pair.effective_radius_m, pair.effective_mass_kg);
+  const double vs =
+      jkr_sticking_speed_m_s(w, pair.effective_modulus_pa, pair.effective_radius_m, pair.effective_mass_kg);
   const double bond = bond_number(jkr_pull_off_force_n(w, pair.effective_radius_m),
                                   sphere_mass_kg(*s.material, s.radius_m) * s.gravity_m_s2);
   (lab ? p.lab_sticking_speed_m_s : p.original_sticking_speed_m_s) = vs;
   (lab ? p.lab_bond_number : p.original_bond_number) = bond;
   if (s.min_speed_m_s < vs) {
-    warnings.push_back(who + " system: impact speeds below the JKR sticking speed " + brief(vs) +
-                       " m/s (speeds from " + brief(s.min_speed_m_s) + " m/s) end stuck: the printed restitutions, "
+    warnings.push_back(who + " system: impact speeds below the JKR sticking speed " + brief(vs) + " m/s (speeds from " +
+                       brief(s.min_speed_m_s) +
+                       " m/s) end stuck: the printed restitutions, "
                        "which ignore adhesion, do not hold there");
   }
   if (lab && p.original_bond_number && std::abs(bond / *p.original_bond_number - 1.0) > tolerance) {
@@ -170,7 +179,8 @@ void assess_centrifuge(const Scene& scene, const System& l, const CandidateMatch
   const double n = best.scale.centrifuge_factor;
   if (n <= 1.0 || !scene.gravity_m_s2) return;
   if (!scene.lab.centrifuge_radius_m) {
-    p.notes.push_back("centrifuge at n = " + brief(n) + ": Coriolis accelerations and the gravity variation over the "
+    p.notes.push_back("centrifuge at n = " + brief(n) +
+                      ": Coriolis accelerations and the gravity variation over the "
                       "model height were not checked (give /lab/centrifuge_radius)");
     return;
   }
@@ -185,7 +195,8 @@ void assess_centrifuge(const Scene& scene, const System& l, const CandidateMatch
                     " over the model height " + brief(height) + " m");
   if (*p.coriolis_ratio > kCentrifugeMaxCoriolisRatio) {
     warnings.push_back("centrifuge: Coriolis ratio " + brief(*p.coriolis_ratio) + " > " +
-                       brief(kCentrifugeMaxCoriolisRatio) + " (docs/limits.md): Coriolis accelerations distort the "
+                       brief(kCentrifugeMaxCoriolisRatio) +
+                       " (docs/limits.md): Coriolis accelerations distort the "
                        "lab motion at the highest speeds");
   }
   if (*p.gravity_variation > kCentrifugeMaxHeightOverRadius) {
@@ -199,10 +210,10 @@ std::string advice_for(Property p) {
     case Property::elastic_constant:
       return "choose a material closer in K = Y/(rho(1-nu^2)), or free alpha or the centrifuge factor to absorb it";
     case Property::damping:
-      return "measure A (restitution against impact speed, grainscale fit-damping) or choose a material whose A is known";
+      return "measure A (restitution against impact speed, grainscale fit-damping) or choose a material whose A is "
+             "known";
     case Property::friction:
-    case Property::rolling_friction:
-      return "measure the pair's coefficient; adjust it by surface finish or coating";
+    case Property::rolling_friction: return "measure the pair's coefficient; adjust it by surface finish or coating";
     case Property::surface_energy_over_density:
       return "adjust adhesion by surface treatment, humidity or coating, or choose another material";
     case Property::fluid_viscosity_over_density:
@@ -233,12 +244,17 @@ PlanLimits assess_limits(const Scene& scene, const CandidateMatch& best, double 
   const double vmin = scene.impact_speeds ? scene.impact_speeds->min_m_s : 0.0;
   const double vmax = scene.impact_speeds ? scene.impact_speeds->max_m_s : 0.0;
   const System original{&scene.particles, *scene.particle_radius_m, g0, vmin, vmax, scene.fluid};
-  const System lab{&best.material, best.scale.alpha * *scene.particle_radius_m, best.scale.centrifuge_factor * g0,
-                   vmin * speed_factor, vmax * speed_factor, lab_fluid_of(scene, best)};
+  const System lab{&best.material,
+                   best.scale.alpha * *scene.particle_radius_m,
+                   best.scale.centrifuge_factor * g0,
+                   vmin * speed_factor,
+                   vmax * speed_factor,
+                   lab_fluid_of(scene, best)};
   p.particle_mass_kg = sphere_mass_kg(best.material, lab.radius_m);
   const std::optional<long long> count =
-      scene.lab.particle_count ? scene.lab.particle_count
-                               : (scene.simulation ? std::optional<long long>(scene.simulation->particle_count) : std::nullopt);
+      scene.lab.particle_count
+          ? scene.lab.particle_count
+          : (scene.simulation ? std::optional<long long>(scene.simulation->particle_count) : std::nullopt);
   if (count) p.bed_mass_kg = static_cast<double>(*count) * *p.particle_mass_kg;
   if (scene.impact_speeds) {
     p.original_max_impact_speed_m_s = vmax;
@@ -269,7 +285,8 @@ std::vector<MismatchEntry> mismatch_budget(const Scene& scene, const CandidateMa
                      advice_for(m.condition.property)});
     }
   }
-  auto add = [&](const std::string& group, std::optional<double> o, std::optional<double> l, const std::string& advice) {
+  auto add = [&](const std::string& group, std::optional<double> o, std::optional<double> l,
+                 const std::string& advice) {
     if (!o && !l) return;
     std::optional<double> err;
     if (o && l && *o != 0.0) err = *l / *o - 1.0;
@@ -287,7 +304,8 @@ std::vector<MismatchEntry> mismatch_budget(const Scene& scene, const CandidateMa
       if (v && vy && *vy > 0.0) return *v / *vy;
       return std::nullopt;
     };
-    add("highest impact speed / first-yield speed", ratio(limits.original_max_impact_speed_m_s, limits.original_yield_speed_m_s),
+    add("highest impact speed / first-yield speed",
+        ratio(limits.original_max_impact_speed_m_s, limits.original_yield_speed_m_s),
         ratio(limits.lab_max_impact_speed_m_s, limits.lab_yield_speed_m_s),
         "above 1 the collisions are partly plastic: lower the speeds or choose a harder material");
   }

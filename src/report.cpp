@@ -160,15 +160,14 @@ ojson ranking_json(EndCriterion criterion, double tolerance, int samples, unsign
                    const std::string& rule, const std::vector<UnknownSpread>& spreads) {
   ojson sp = ojson::array();
   for (const UnknownSpread& u : spreads) {
-    sp.push_back({{"property", u.property}, {"category", u.category}, {"materials", u.materials}, {"log_sd", u.log_sd},
+    sp.push_back({{"property", u.property},
+                  {"category", u.category},
+                  {"materials", u.materials},
+                  {"log_sd", u.log_sd},
                   {"log_mean", number_or_null(u.log_mean)}});
   }
-  return {{"criterion", to_string(criterion)},
-          {"tolerance", tolerance},
-          {"uncertainty_samples", samples},
-          {"uncertainty_seed", seed},
-          {"rule", rule},
-          {"unknown_spreads", sp}};
+  return {{"criterion", to_string(criterion)}, {"tolerance", tolerance}, {"uncertainty_samples", samples},
+          {"uncertainty_seed", seed},          {"rule", rule},           {"unknown_spreads", sp}};
 }
 
 ojson candidate_json(const CandidateMatch& c) {
@@ -294,14 +293,15 @@ ojson plan_json(const Plan& p) {
   naive["beta_factor_rule"] = "alpha^(-1) (alpha/lambda)^(1/5); alpha^(-9/10) with gravity and n = 1";
   naive["collisions"] = ojson::array();
   for (const CollisionComparison& c : p.naive.naive.collisions) {
-    naive["collisions"].push_back({{"pair", c.pair},
-                                   {"impact_speed_m_s", c.impact_speed_m_s},
-                                   {"scaled_impact_speed_m_s", c.scaled_impact_speed_m_s},
-                                   {"original_beta", c.original.beta},
-                                   {"naive_beta", c.naive.beta},
-                                   {"original_restitution", c.original.ended ? ojson(c.original.restitution) : ojson(nullptr)},
-                                   {"naive_restitution", c.naive.ended ? ojson(c.naive.restitution) : ojson(nullptr)},
-                                   {"ideal_scaled_restitution", c.scaled.ended ? ojson(c.scaled.restitution) : ojson(nullptr)}});
+    naive["collisions"].push_back(
+        {{"pair", c.pair},
+         {"impact_speed_m_s", c.impact_speed_m_s},
+         {"scaled_impact_speed_m_s", c.scaled_impact_speed_m_s},
+         {"original_beta", c.original.beta},
+         {"naive_beta", c.naive.beta},
+         {"original_restitution", c.original.ended ? ojson(c.original.restitution) : ojson(nullptr)},
+         {"naive_restitution", c.naive.ended ? ojson(c.naive.restitution) : ojson(nullptr)},
+         {"ideal_scaled_restitution", c.scaled.ended ? ojson(c.scaled.restitution) : ojson(nullptr)}});
   }
   naive["note"] = p.naive.naive.note;
   d["naive_scaling"] = naive;
@@ -317,7 +317,9 @@ ojson plan_json(const Plan& p) {
 // Text
 // ------------------------------------------------------------------------------------------
 
-std::string pad(const std::string& s, std::size_t w) { return s.size() >= w ? s + " " : s + std::string(w - s.size(), ' '); }
+std::string pad(const std::string& s, std::size_t w) {
+  return s.size() >= w ? s + " " : s + std::string(w - s.size(), ' ');
+}
 
 // At most five names in text output (JSON lists all).
 std::string tie_list(const CandidateMatch& c) {
@@ -350,18 +352,20 @@ std::string criterion_line(EndCriterion c) {
 std::string uncertainty_line(int samples, unsigned long long seed, double tolerance) {
   if (samples == 0) return "uncertainty: not propagated (--samples 0)";
   return "uncertainty: " + std::to_string(samples) + " Monte Carlo samples (seed " + std::to_string(seed) +
-         "); a condition is met within " + num(100.0 * tolerance, 3) + " %; ~ marks candidates not distinguishable "
+         "); a condition is met within " + num(100.0 * tolerance, 3) +
+         " %; ~ marks candidates not distinguishable "
          "from rank 1 (they beat it in >= 5 % of the samples)";
 }
 
 std::string original_line(const CandidateMatch& c) {
   std::string out = "  the original material itself (" + c.material.name + "), rank " +
-                    (c.rank > 0 ? std::to_string(c.rank) : std::string("-")) + ": alpha " +
-                    num(c.scale.alpha, 4) + ", lambda " + num(c.scale.time_factor, 4) + ", n " + num(c.scale.centrifuge_factor, 4) +
+                    (c.rank > 0 ? std::to_string(c.rank) : std::string("-")) + ": alpha " + num(c.scale.alpha, 4) +
+                    ", lambda " + num(c.scale.time_factor, 4) + ", n " + num(c.scale.centrifuge_factor, 4) +
                     "; log-ratios:";
   for (const ConditionMismatch& m : c.mismatches) {
     if (m.condition.subject == "environment") continue;
-    out += " " + std::string(m.condition.subject == "wall" ? "wall " : "") + to_string(m.condition.property) + " " + (m.log_ratio ? signed_log(*m.log_ratio) : "unknown");
+    out += " " + std::string(m.condition.subject == "wall" ? "wall " : "") + to_string(m.condition.property) + " " +
+           (m.log_ratio ? signed_log(*m.log_ratio) : "unknown");
   }
   return out + "\n";
 }
@@ -371,8 +375,7 @@ std::string mismatch_summary(const CandidateMatch& c) {
   for (const ConditionMismatch& m : c.mismatches) {
     if (m.condition.subject == "environment") continue;
     out += (out.empty() ? "" : ", ") + std::string(m.condition.subject == "wall" ? "wall " : "") +
-           to_string(m.condition.property) + " " +
-           (m.percent ? signed_percent(*m.percent) : std::string("unknown"));
+           to_string(m.condition.property) + " " + (m.percent ? signed_percent(*m.percent) : std::string("unknown"));
   }
   return out;
 }
@@ -384,37 +387,45 @@ std::string plan_text(const Plan& p) {
   o << "effects:";
   for (Effect e : p.effects) o << ' ' << to_string(e);
   o << "\n" << criterion_line(p.criterion) << "\n\nscale variables\n";
-  o << "  alpha (lengths x' = alpha x)          " << pad(num(p.scale.alpha, 6), 12) << to_string(p.scene_scale.alpha.status) << "\n";
-  o << "  time factor lambda (t' = lambda t)    " << pad(num(p.scale.time_factor, 6), 12) << to_string(p.scene_scale.time_factor.status) << "\n";
-  o << "  centrifuge factor n (lab gravity nG)  " << pad(num(p.scale.centrifuge_factor, 6), 12) << to_string(p.scene_scale.centrifuge_factor.status) << "\n";
+  o << "  alpha (lengths x' = alpha x)          " << pad(num(p.scale.alpha, 6), 12)
+    << to_string(p.scene_scale.alpha.status) << "\n";
+  o << "  time factor lambda (t' = lambda t)    " << pad(num(p.scale.time_factor, 6), 12)
+    << to_string(p.scene_scale.time_factor.status) << "\n";
+  o << "  centrifuge factor n (lab gravity nG)  " << pad(num(p.scale.centrifuge_factor, 6), 12)
+    << to_string(p.scene_scale.centrifuge_factor.status) << "\n";
   if (p.target_elastic_constant_m2_s2) {
     o << "\ntarget elastic constant K' = Y/(rho(1-nu^2)) = " << num(*p.target_elastic_constant_m2_s2) << " m^2/s^2"
       << "  (original " << num(*p.original_elastic_constant_m2_s2) << ")\n";
   }
   if (!p.lengths.empty()) {
     o << "\nlengths                  original [m]   lab [m]\n";
-    for (const ScaledLength& l : p.lengths) o << "  " << pad(l.name, 23) << pad(num(l.original_m), 15) << num(l.scaled_m) << "\n";
+    for (const ScaledLength& l : p.lengths)
+      o << "  " << pad(l.name, 23) << pad(num(l.original_m), 15) << num(l.scaled_m) << "\n";
   }
   if (!p.observation_times.empty()) {
     o << "\nobservation times        original [s]   lab [s]\n";
-    for (const ScaledTime& t : p.observation_times) o << "  " << pad("", 23) << pad(num(t.original_s), 15) << num(t.scaled_s, 3) << "\n";
+    for (const ScaledTime& t : p.observation_times)
+      o << "  " << pad("", 23) << pad(num(t.original_s), 15) << num(t.scaled_s, 3) << "\n";
   }
   o << "\nrecommended material: " << best.material.name << (best.is_original ? " (the original material)" : "") << "\n";
   o << "  Y = " << num(best.material.youngs_modulus_pa) << " Pa, nu = " << num(best.material.poisson_ratio)
-    << ", rho = " << num(best.material.density_kg_m3) << " kg/m^3, K = " << num(elastic_constant_m2_s2(best.material.elastic()))
+    << ", rho = " << num(best.material.density_kg_m3)
+    << " kg/m^3, K = " << num(elastic_constant_m2_s2(best.material.elastic()))
     << " m^2/s^2\n  sources: " << best.material.source << "\n";
   o << "\ncandidates (" << p.candidates.size() << " of " << p.candidates_considered
-    << ", ranked by the sum of squared log-ratios; an unknown condition costs what a typical member of its category would)\n";
+    << ", ranked by the sum of squared log-ratios; an unknown condition costs what a typical member of its category "
+       "would)\n";
   o << uncertainty_line(p.uncertainty_samples, p.uncertainty_seed, p.tolerance) << "\n";
-  o << "  #  " << pad("material", 40) << pad("objective", 10) << pad("+/- sd", 8) << pad("P(best)", 9) << pad("checked", 8)
-    << pad("max|d eps|", 11) << pad("damping", 10) << "mismatch\n";
+  o << "  #  " << pad("material", 40) << pad("objective", 10) << pad("+/- sd", 8) << pad("P(best)", 9)
+    << pad("checked", 8) << pad("max|d eps|", 11) << pad("damping", 10) << "mismatch\n";
   for (const CandidateMatch& c : p.candidates) {
     std::string name = c.material.name;
     if (name.size() > 38) name = name.substr(0, 35) + "...";
     const std::string damping = !c.damping_checked ? "n/a" : *c.damping_checked ? "checked" : "unchecked";
     o << "  " << pad(std::to_string(c.rank), 3) << pad(name, 40) << pad(num(c.objective, 4), 10) << pad(sd_cell(c), 8)
       << pad(probability_cell(c), 9) << pad(checked_cell(c), 8)
-      << pad(c.restitution ? num(c.restitution->max_abs_diff, 3) : "-", 11) << pad(damping, 10) << mismatch_summary(c) << "\n";
+      << pad(c.restitution ? num(c.restitution->max_abs_diff, 3) : "-", 11) << pad(damping, 10) << mismatch_summary(c)
+      << "\n";
     if (c.lab_fluid) o << "     lab fluid: " << c.lab_fluid->label() << "\n";
     for (const std::string& d : c.demotion_reasons) o << "     demoted: " << d << "\n";
     if (!c.near_tie_with.empty()) o << "     near tie with: " << tie_list(c) << "\n";
@@ -423,23 +434,24 @@ std::string plan_text(const Plan& p) {
   o << "\nper-condition mismatch of " << best.material.name << " (ln(candidate / required))\n";
   for (const ConditionMismatch& m : best.mismatches) {
     o << "  " << pad(condition_label(m.condition), 40) << "required " << pad(num(m.condition.required_value), 12)
-      << (m.log_ratio ? "log-ratio " + signed_log(*m.log_ratio) + "  " + signed_percent(*m.percent) : "unknown") << "\n";
+      << (m.log_ratio ? "log-ratio " + signed_log(*m.log_ratio) + "  " + signed_percent(*m.percent) : "unknown")
+      << "\n";
   }
   if (best.restitution) {
     const RestitutionComparison& r = *best.restitution;
     o << "\nrestitution, lab vs original over " << num(r.samples.front().impact_speed_m_s, 3) << "-"
-      << num(r.samples.back().impact_speed_m_s, 3) << " m/s (" << r.samples.size() << " speeds, " << r.restitution_source
-      << ", damping: " << r.damping_used << "): max |d eps| = " << num(r.max_abs_diff, 3)
+      << num(r.samples.back().impact_speed_m_s, 3) << " m/s (" << r.samples.size() << " speeds, "
+      << r.restitution_source << ", damping: " << r.damping_used << "): max |d eps| = " << num(r.max_abs_diff, 3)
       << ", mean " << num(r.mean_abs_diff, 3) << "\n";
-    o << "collision duration / time unit (" << r.time_unit << "): original " << num(r.original_duration_over_time_unit, 3)
-      << ", lab " << num(r.scaled_duration_over_time_unit, 3) << "\n";
+    o << "collision duration / time unit (" << r.time_unit << "): original "
+      << num(r.original_duration_over_time_unit, 3) << ", lab " << num(r.scaled_duration_over_time_unit, 3) << "\n";
   }
   if (!p.lab_collisions.empty()) {
     o << "\nlab collisions     speed [m/s]  lab speed [m/s]  duration [s]  lab duration [s]  eps      lab eps\n";
     for (const LabCollision& c : p.lab_collisions) {
       o << "  " << pad("", 17) << pad(num(c.impact_speed_m_s, 3), 13) << pad(num(c.lab_impact_speed_m_s, 3), 17)
-        << pad(num(c.original_duration_s, 3), 14) << pad(num(c.lab_duration_s, 3), 18) << pad(num(c.original_restitution, 4), 9)
-        << num(c.lab_restitution, 4) << "\n";
+        << pad(num(c.original_duration_s, 3), 14) << pad(num(c.lab_duration_s, 3), 18)
+        << pad(num(c.original_restitution, 4), 9) << num(c.lab_restitution, 4) << "\n";
     }
   }
   if (p.min_frame_rate_hz) {
@@ -451,7 +463,8 @@ std::string plan_text(const Plan& p) {
     if (!p.naive.naive.collisions.empty()) {
       o << "; restitution";
       for (const CollisionComparison& c : p.naive.naive.collisions) {
-        o << "  " << num(c.impact_speed_m_s, 3) << " m/s: " << num(c.original.restitution, 4) << " -> " << num(c.naive.restitution, 4);
+        o << "  " << num(c.impact_speed_m_s, 3) << " m/s: " << num(c.original.restitution, 4) << " -> "
+          << num(c.naive.restitution, 4);
       }
     }
     o << "\n";
@@ -502,19 +515,23 @@ std::string plan_markdown(const Plan& p) {
   o << "\n\n" << md_escape(criterion_line(p.criterion)) << ".\n";
   o << "\n## Scale variables\n\n| variable | value | status |\n|---|---|---|\n";
   o << "| alpha (lengths) | " << num(p.scale.alpha, 6) << " | " << to_string(p.scene_scale.alpha.status) << " |\n";
-  o << "| lambda (times) | " << num(p.scale.time_factor, 6) << " | " << to_string(p.scene_scale.time_factor.status) << " |\n";
-  o << "| n (centrifuge) | " << num(p.scale.centrifuge_factor, 6) << " | " << to_string(p.scene_scale.centrifuge_factor.status) << " |\n";
+  o << "| lambda (times) | " << num(p.scale.time_factor, 6) << " | " << to_string(p.scene_scale.time_factor.status)
+    << " |\n";
+  o << "| n (centrifuge) | " << num(p.scale.centrifuge_factor, 6) << " | "
+    << to_string(p.scene_scale.centrifuge_factor.status) << " |\n";
   if (p.target_elastic_constant_m2_s2) {
     o << "\nTarget elastic constant K' = " << num(*p.target_elastic_constant_m2_s2) << " m^2/s^2 (original "
       << num(*p.original_elastic_constant_m2_s2) << " m^2/s^2).\n";
   }
   if (!p.lengths.empty()) {
     o << "\n## Lengths\n\n| length | original [m] | lab [m] |\n|---|---|---|\n";
-    for (const ScaledLength& l : p.lengths) o << "| " << md_escape(l.name) << " | " << num(l.original_m) << " | " << num(l.scaled_m) << " |\n";
+    for (const ScaledLength& l : p.lengths)
+      o << "| " << md_escape(l.name) << " | " << num(l.original_m) << " | " << num(l.scaled_m) << " |\n";
   }
   if (!p.observation_times.empty()) {
     o << "\n## Observation times\n\n| original [s] | lab [s] |\n|---|---|\n";
-    for (const ScaledTime& t : p.observation_times) o << "| " << num(t.original_s) << " | " << num(t.scaled_s) << " |\n";
+    for (const ScaledTime& t : p.observation_times)
+      o << "| " << num(t.original_s) << " | " << num(t.scaled_s) << " |\n";
   }
   o << "\n## Candidates\n\nRecommended: **" << md_escape(best.material.name) << "**. Ranked by the sum of squared "
     << "log-ratios; an unknown condition costs what a typical material of its category would (docs/ranking.md; "
@@ -525,7 +542,8 @@ std::string plan_markdown(const Plan& p) {
   for (const CandidateMatch& c : p.candidates) {
     std::string k = "-";
     for (const ConditionMismatch& m : c.mismatches) {
-      if (m.condition.property == Property::elastic_constant && m.condition.subject == "particles" && m.percent) k = signed_percent(*m.percent);
+      if (m.condition.property == Property::elastic_constant && m.condition.subject == "particles" && m.percent)
+        k = signed_percent(*m.percent);
     }
     std::string name = md_escape(c.material.name) + (c.near_tie_with.empty() ? "" : " (near tie)");
     if (c.lab_fluid) name += " in " + md_escape(c.lab_fluid->label());
@@ -533,26 +551,34 @@ std::string plan_markdown(const Plan& p) {
     o << "| " << c.rank << " | " << name << " | " << num(c.scale.alpha, 4) << " | " << num(c.objective, 4) << " | "
       << sd_cell(c) << " | " << probability_cell(c) << " | " << checked_cell(c) << " | " << k << " | "
       << (c.restitution ? num(c.restitution->max_abs_diff, 3) : "-") << " | "
-      << (!c.damping_checked ? "n/a" : *c.damping_checked ? "checked" : "unchecked") << " |\n";
+      << (!c.damping_checked   ? "n/a"
+          : *c.damping_checked ? "checked"
+                               : "unchecked")
+      << " |\n";
   }
   o << "\n## Sources\n\n| material | Y [Pa] | nu | rho [kg/m^3] | A [s] | sources |\n|---|---|---|---|---|---|\n";
   for (const CandidateMatch& c : p.candidates) {
-    o << "| " << md_escape(c.material.name) << " | " << num(c.material.youngs_modulus_pa) << " | " << num(c.material.poisson_ratio)
-      << " | " << num(c.material.density_kg_m3) << " | " << (c.material.damping_s ? num(*c.material.damping_s) : "unknown") << " | "
-      << md_escape(c.material.source) << " |\n";
+    o << "| " << md_escape(c.material.name) << " | " << num(c.material.youngs_modulus_pa) << " | "
+      << num(c.material.poisson_ratio) << " | " << num(c.material.density_kg_m3) << " | "
+      << (c.material.damping_s ? num(*c.material.damping_s) : "unknown") << " | " << md_escape(c.material.source)
+      << " |\n";
   }
-  o << "\n## Mismatch of " << md_escape(best.material.name) << "\n\n| condition | required | candidate | log-ratio | percent |\n|---|---|---|---|---|\n";
+  o << "\n## Mismatch of " << md_escape(best.material.name)
+    << "\n\n| condition | required | candidate | log-ratio | percent |\n|---|---|---|---|---|\n";
   for (const ConditionMismatch& m : best.mismatches) {
     o << "| " << condition_label(m.condition) << " | " << num(m.condition.required_value) << " | "
-      << (m.candidate_value ? num(*m.candidate_value) : "unknown") << " | " << (m.log_ratio ? signed_log(*m.log_ratio) : "-")
-      << " | " << (m.percent ? signed_percent(*m.percent) : "-") << " |\n";
+      << (m.candidate_value ? num(*m.candidate_value) : "unknown") << " | "
+      << (m.log_ratio ? signed_log(*m.log_ratio) : "-") << " | " << (m.percent ? signed_percent(*m.percent) : "-")
+      << " |\n";
   }
   if (!p.lab_collisions.empty()) {
-    o << "\n## Lab collisions\n\n| impact speed [m/s] | lab speed [m/s] | duration [s] | lab duration [s] | restitution | lab restitution |\n"
+    o << "\n## Lab collisions\n\n| impact speed [m/s] | lab speed [m/s] | duration [s] | lab duration [s] | "
+         "restitution | lab restitution |\n"
          "|---|---|---|---|---|---|\n";
     for (const LabCollision& c : p.lab_collisions) {
-      o << "| " << num(c.impact_speed_m_s) << " | " << num(c.lab_impact_speed_m_s) << " | " << num(c.original_duration_s) << " | "
-        << num(c.lab_duration_s) << " | " << num(c.original_restitution) << " | " << num(c.lab_restitution) << " |\n";
+      o << "| " << num(c.impact_speed_m_s) << " | " << num(c.lab_impact_speed_m_s) << " | "
+        << num(c.original_duration_s) << " | " << num(c.lab_duration_s) << " | " << num(c.original_restitution) << " | "
+        << num(c.lab_restitution) << " |\n";
     }
   }
   if (p.min_frame_rate_hz) {
@@ -564,7 +590,8 @@ std::string plan_markdown(const Plan& p) {
     if (!p.naive.naive.collisions.empty()) {
       o << "\n| impact speed [m/s] | restitution | naive restitution |\n|---|---|---|\n";
       for (const CollisionComparison& c : p.naive.naive.collisions) {
-        o << "| " << num(c.impact_speed_m_s) << " | " << num(c.original.restitution) << " | " << num(c.naive.restitution) << " |\n";
+        o << "| " << num(c.impact_speed_m_s) << " | " << num(c.original.restitution) << " | "
+          << num(c.naive.restitution) << " |\n";
       }
     }
   }
@@ -615,9 +642,11 @@ std::string xml(const std::string& raw) {
 }
 
 const char* category_colour(const std::string& category) {
-  static const std::map<std::string, const char*> colours = {
-      {"metal", "#4c72b0"}, {"ceramic", "#dd8452"}, {"glass", "#55a868"}, {"mineral", "#8c8c8c"},
-      {"polymer", "#c44e52"}, {"elastomer", "#8172b3"}, {"ice", "#64b5cd"}, {"wood", "#937860"}, {"other", "#da8bc3"}};
+  static const std::map<std::string, const char*> colours = {{"metal", "#4c72b0"},   {"ceramic", "#dd8452"},
+                                                             {"glass", "#55a868"},   {"mineral", "#8c8c8c"},
+                                                             {"polymer", "#c44e52"}, {"elastomer", "#8172b3"},
+                                                             {"ice", "#64b5cd"},     {"wood", "#937860"},
+                                                             {"other", "#da8bc3"}};
   auto it = colours.find(category);
   return it == colours.end() ? "#333333" : it->second;
 }
@@ -636,8 +665,10 @@ struct Axis {
 
 std::string svg_open(int w, int h, const std::string& title) {
   return "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + std::to_string(w) + "\" height=\"" + std::to_string(h) +
-         "\" viewBox=\"0 0 " + std::to_string(w) + " " + std::to_string(h) + "\" font-family=\"sans-serif\" font-size=\"12\">\n"
-         "<title>" + xml(title) + "</title>\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+         "\" viewBox=\"0 0 " + std::to_string(w) + " " + std::to_string(h) +
+         "\" font-family=\"sans-serif\" font-size=\"12\">\n"
+         "<title>" +
+         xml(title) + "</title>\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
 }
 
 std::string f1(double v) {
@@ -652,10 +683,12 @@ std::string log_ticks(const Axis& a, bool horizontal, double other0, double othe
     const double px = a.to_px(std::pow(10.0, e));
     const std::string label = "1e" + std::to_string(e);
     if (horizontal) {
-      s += "<line x1=\"" + f1(px) + "\" y1=\"" + f1(other0) + "\" x2=\"" + f1(px) + "\" y2=\"" + f1(other1) + "\" stroke=\"#e0e0e0\"/>\n";
+      s += "<line x1=\"" + f1(px) + "\" y1=\"" + f1(other0) + "\" x2=\"" + f1(px) + "\" y2=\"" + f1(other1) +
+           "\" stroke=\"#e0e0e0\"/>\n";
       s += "<text x=\"" + f1(px) + "\" y=\"" + f1(other0 + 16) + "\" text-anchor=\"middle\">" + label + "</text>\n";
     } else {
-      s += "<line x1=\"" + f1(other0) + "\" y1=\"" + f1(px) + "\" x2=\"" + f1(other1) + "\" y2=\"" + f1(px) + "\" stroke=\"#e0e0e0\"/>\n";
+      s += "<line x1=\"" + f1(other0) + "\" y1=\"" + f1(px) + "\" x2=\"" + f1(other1) + "\" y2=\"" + f1(px) +
+           "\" stroke=\"#e0e0e0\"/>\n";
       s += "<text x=\"" + f1(other0 - 6) + "\" y=\"" + f1(px + 4) + "\" text-anchor=\"end\">" + label + "</text>\n";
     }
   }
@@ -685,30 +718,34 @@ std::string ashby_chart_svg(const Plan& p) {
   const Axis ax{std::floor(std::log10(xmin)), std::ceil(std::log10(xmax)), left, right, true};
   const Axis ay{std::floor(std::log10(ymin)), std::ceil(std::log10(ymax)), bottom, top, true};
   std::string s = svg_open(w, h, "Ashby chart: Y/(1-nu^2) against density");
-  s += "<text x=\"" + f1((left + right) / 2) + "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\" font-weight=\"bold\">"
+  s += "<text x=\"" + f1((left + right) / 2) +
+       "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\" font-weight=\"bold\">"
        "Y/(1-&#957;&#178;) against density, target line; bars: one sigma, ~: not distinguishable from rank 1</text>\n";
   s += log_ticks(ax, true, bottom, top) + log_ticks(ay, false, left, right);
-  s += "<rect x=\"" + f1(left) + "\" y=\"" + f1(top) + "\" width=\"" + f1(right - left) + "\" height=\"" + f1(bottom - top) +
-       "\" fill=\"none\" stroke=\"black\"/>\n";
-  s += "<text x=\"" + f1((left + right) / 2) + "\" y=\"" + f1(bottom + 40) + "\" text-anchor=\"middle\">density &#961; [kg/m&#179;]</text>\n";
-  s += "<text transform=\"translate(22," + f1((top + bottom) / 2) + ") rotate(-90)\" text-anchor=\"middle\">Y/(1-&#957;&#178;) [Pa]</text>\n";
+  s += "<rect x=\"" + f1(left) + "\" y=\"" + f1(top) + "\" width=\"" + f1(right - left) + "\" height=\"" +
+       f1(bottom - top) + "\" fill=\"none\" stroke=\"black\"/>\n";
+  s += "<text x=\"" + f1((left + right) / 2) + "\" y=\"" + f1(bottom + 40) +
+       "\" text-anchor=\"middle\">density &#961; [kg/m&#179;]</text>\n";
+  s += "<text transform=\"translate(22," + f1((top + bottom) / 2) +
+       ") rotate(-90)\" text-anchor=\"middle\">Y/(1-&#957;&#178;) [Pa]</text>\n";
   s += "<clipPath id=\"plotarea\"><rect x=\"" + f1(left) + "\" y=\"" + f1(top) + "\" width=\"" + f1(right - left) +
        "\" height=\"" + f1(bottom - top) + "\"/></clipPath>\n";
   if (p.target_elastic_constant_m2_s2) {
     // Y/(1-nu^2) = K' rho: slope 1 in log-log.
     const double k = *p.target_elastic_constant_m2_s2;
     const double r0 = std::pow(10.0, ax.lo), r1 = std::pow(10.0, ax.hi);
-    s += "<line clip-path=\"url(#plotarea)\" id=\"target-line\" x1=\"" + f1(ax.to_px(r0)) + "\" y1=\"" + f1(ay.to_px(k * r0)) +
-         "\" x2=\"" + f1(ax.to_px(r1)) + "\" y2=\"" + f1(ay.to_px(k * r1)) +
+    s += "<line clip-path=\"url(#plotarea)\" id=\"target-line\" x1=\"" + f1(ax.to_px(r0)) + "\" y1=\"" +
+         f1(ay.to_px(k * r0)) + "\" x2=\"" + f1(ax.to_px(r1)) + "\" y2=\"" + f1(ay.to_px(k * r1)) +
          "\" stroke=\"#c44e52\" stroke-width=\"2\" stroke-dasharray=\"8 4\"/>\n";
     const double lr = std::pow(10.0, ax.lo + 0.62 * (ax.hi - ax.lo));
-    s += "<text x=\"" + f1(ax.to_px(lr)) + "\" y=\"" + f1(ay.to_px(k * lr) + 16) + "\" fill=\"#c44e52\">target K' = " +
-         xml(num(k, 3)) + " m&#178;/s&#178;</text>\n";
+    s += "<text x=\"" + f1(ax.to_px(lr)) + "\" y=\"" + f1(ay.to_px(k * lr) + 16) +
+         "\" fill=\"#c44e52\">target K' = " + xml(num(k, 3)) + " m&#178;/s&#178;</text>\n";
   }
   s += "<g id=\"database\" clip-path=\"url(#plotarea)\">\n";
   for (const DatabasePoint& d : p.database) {
     s += "<circle cx=\"" + f1(ax.to_px(d.density_kg_m3)) + "\" cy=\"" + f1(ay.to_px(d.plane_strain_modulus_pa)) +
-         "\" r=\"3.5\" fill=\"" + category_colour(d.category) + "\" fill-opacity=\"0.75\"><title>" + xml(d.name) + "</title></circle>\n";
+         "\" r=\"3.5\" fill=\"" + category_colour(d.category) + "\" fill-opacity=\"0.75\"><title>" + xml(d.name) +
+         "</title></circle>\n";
   }
   s += "</g>\n<g id=\"candidates\">\n";
   // Labels in a column at the upper left (where no material lies: light and stiff), each with a
@@ -727,11 +764,13 @@ std::string ashby_chart_svg(const Plan& p) {
     const double sy = relative_uncertainty(Property::elastic_constant, c.material);
     const double sx = 0.02;
     s += "<g class=\"error-bars\" stroke=\"black\" stroke-width=\"1\">"
-         "<line x1=\"" + f1(cx) + "\" y1=\"" + f1(ay.to_px(y * std::exp(sy))) + "\" x2=\"" + f1(cx) + "\" y2=\"" +
+         "<line x1=\"" +
+         f1(cx) + "\" y1=\"" + f1(ay.to_px(y * std::exp(sy))) + "\" x2=\"" + f1(cx) + "\" y2=\"" +
          f1(ay.to_px(y * std::exp(-sy))) + "\"/><line x1=\"" + f1(ax.to_px(c.material.density_kg_m3 * std::exp(-sx))) +
-         "\" y1=\"" + f1(cy) + "\" x2=\"" + f1(ax.to_px(c.material.density_kg_m3 * std::exp(sx))) + "\" y2=\"" + f1(cy) +
-         "\"/></g>\n";
-    s += "<circle cx=\"" + f1(cx) + "\" cy=\"" + f1(cy) + "\" r=\"6\" fill=\"none\" stroke=\"black\" stroke-width=\"1.5\"/>\n";
+         "\" y1=\"" + f1(cy) + "\" x2=\"" + f1(ax.to_px(c.material.density_kg_m3 * std::exp(sx))) + "\" y2=\"" +
+         f1(cy) + "\"/></g>\n";
+    s += "<circle cx=\"" + f1(cx) + "\" cy=\"" + f1(cy) +
+         "\" r=\"6\" fill=\"none\" stroke=\"black\" stroke-width=\"1.5\"/>\n";
     const bool tied = c.uncertainty && c.uncertainty->indistinguishable_from_best;
     s += "<text x=\"" + f1(lx) + "\" y=\"" + f1(label_y) + "\" font-size=\"11\">" + xml(label) + (tied ? " ~" : "") +
          "</text>\n";
@@ -753,7 +792,8 @@ std::string restitution_chart_svg(const Plan& p) {
   const int w = 820, h = 500;
   const double left = 80, right = 600, top = 40, bottom = 440;
   std::string s = svg_open(w, h, "Restitution against impact speed");
-  s += "<text x=\"" + f1((left + right) / 2 + 60) + "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\" font-weight=\"bold\">"
+  s += "<text x=\"" + f1((left + right) / 2 + 60) +
+       "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\" font-weight=\"bold\">"
        "Restitution: original at g, lab candidates at g' = (&#945;/&#955;) g</text>\n";
   std::vector<const CandidateMatch*> curves;
   for (const CandidateMatch& c : p.candidates) {
@@ -761,7 +801,8 @@ std::string restitution_chart_svg(const Plan& p) {
   }
   if (curves.empty()) {
     s += "<text x=\"" + f1((left + right) / 2) + "\" y=\"" + f1((top + bottom) / 2) +
-         "\" text-anchor=\"middle\">no collisions in this scene (needs hertz, a particle radius and impact speeds)</text>\n</svg>\n";
+         "\" text-anchor=\"middle\">no collisions in this scene (needs hertz, a particle radius and impact "
+         "speeds)</text>\n</svg>\n";
     return s;
   }
   const std::vector<RestitutionSample>& ref = curves.front()->restitution->samples;
@@ -780,31 +821,39 @@ std::string restitution_chart_svg(const Plan& p) {
   if (emax <= emin) emin = emax - 1e-3;
   const Axis ax{std::log10(gmin), std::log10(gmax), left, right, true};
   const Axis ay{emin, emax, bottom, top, false};
-  s += "<rect x=\"" + f1(left) + "\" y=\"" + f1(top) + "\" width=\"" + f1(right - left) + "\" height=\"" + f1(bottom - top) +
-       "\" fill=\"none\" stroke=\"black\"/>\n";
+  s += "<rect x=\"" + f1(left) + "\" y=\"" + f1(top) + "\" width=\"" + f1(right - left) + "\" height=\"" +
+       f1(bottom - top) + "\" fill=\"none\" stroke=\"black\"/>\n";
   for (int i = 0; i <= 4; ++i) {
     const double g = std::pow(10.0, ax.lo + i * (ax.hi - ax.lo) / 4), e = ay.lo + i * (ay.hi - ay.lo) / 4;
-    s += "<line x1=\"" + f1(ax.to_px(g)) + "\" y1=\"" + f1(bottom) + "\" x2=\"" + f1(ax.to_px(g)) + "\" y2=\"" + f1(top) + "\" stroke=\"#e0e0e0\"/>";
-    s += "<text x=\"" + f1(ax.to_px(g)) + "\" y=\"" + f1(bottom + 16) + "\" text-anchor=\"middle\">" + xml(num(g, 3)) + "</text>\n";
-    s += "<line x1=\"" + f1(left) + "\" y1=\"" + f1(ay.to_px(e)) + "\" x2=\"" + f1(right) + "\" y2=\"" + f1(ay.to_px(e)) + "\" stroke=\"#e0e0e0\"/>";
-    s += "<text x=\"" + f1(left - 6) + "\" y=\"" + f1(ay.to_px(e) + 4) + "\" text-anchor=\"end\">" + xml(num(e, 4)) + "</text>\n";
+    s += "<line x1=\"" + f1(ax.to_px(g)) + "\" y1=\"" + f1(bottom) + "\" x2=\"" + f1(ax.to_px(g)) + "\" y2=\"" +
+         f1(top) + "\" stroke=\"#e0e0e0\"/>";
+    s += "<text x=\"" + f1(ax.to_px(g)) + "\" y=\"" + f1(bottom + 16) + "\" text-anchor=\"middle\">" + xml(num(g, 3)) +
+         "</text>\n";
+    s += "<line x1=\"" + f1(left) + "\" y1=\"" + f1(ay.to_px(e)) + "\" x2=\"" + f1(right) + "\" y2=\"" +
+         f1(ay.to_px(e)) + "\" stroke=\"#e0e0e0\"/>";
+    s += "<text x=\"" + f1(left - 6) + "\" y=\"" + f1(ay.to_px(e) + 4) + "\" text-anchor=\"end\">" + xml(num(e, 4)) +
+         "</text>\n";
   }
   s += "<text x=\"" + f1((left + right) / 2) + "\" y=\"" + f1(bottom + 40) +
        "\" text-anchor=\"middle\">original impact speed g [m/s] (log scale)</text>\n";
-  s += "<text transform=\"translate(22," + f1((top + bottom) / 2) + ") rotate(-90)\" text-anchor=\"middle\">coefficient of restitution</text>\n";
-  auto polyline = [&](const std::vector<RestitutionSample>& v, bool scaled, const char* colour, bool dashed, const std::string& id) {
+  s += "<text transform=\"translate(22," + f1((top + bottom) / 2) +
+       ") rotate(-90)\" text-anchor=\"middle\">coefficient of restitution</text>\n";
+  auto polyline = [&](const std::vector<RestitutionSample>& v, bool scaled, const char* colour, bool dashed,
+                      const std::string& id) {
     std::string pts;
     for (const RestitutionSample& x : v) {
-      pts += f1(ax.to_px(x.impact_speed_m_s)) + "," + f1(ay.to_px(scaled ? x.scaled_restitution : x.original_restitution)) + " ";
+      pts += f1(ax.to_px(x.impact_speed_m_s)) + "," +
+             f1(ay.to_px(scaled ? x.scaled_restitution : x.original_restitution)) + " ";
     }
-    return "<polyline id=\"" + id + "\" points=\"" + pts + "\" fill=\"none\" stroke=\"" + colour + "\" stroke-width=\"" +
-           (scaled ? "2" : "3") + "\"" + (dashed ? " stroke-dasharray=\"6 4\"" : "") + "/>\n";
+    return "<polyline id=\"" + id + "\" points=\"" + pts + "\" fill=\"none\" stroke=\"" + colour +
+           "\" stroke-width=\"" + (scaled ? "2" : "3") + "\"" + (dashed ? " stroke-dasharray=\"6 4\"" : "") + "/>\n";
   };
   s += polyline(ref, false, "black", false, "original");
   double ly = top + 10;
   s += "<line x1=\"" + f1(right + 15) + "\" y1=\"" + f1(ly) + "\" x2=\"" + f1(right + 45) + "\" y2=\"" + f1(ly) +
-       "\" stroke=\"black\" stroke-width=\"3\"/><text x=\"" + f1(right + 50) + "\" y=\"" + f1(ly + 4) + "\" font-size=\"11\">original (" +
-       xml(p.scene_name.substr(0, 20)) + (p.scene_name.size() > 20 ? "..." : "") + ")</text>\n";
+       "\" stroke=\"black\" stroke-width=\"3\"/><text x=\"" + f1(right + 50) + "\" y=\"" + f1(ly + 4) +
+       "\" font-size=\"11\">original (" + xml(p.scene_name.substr(0, 20)) + (p.scene_name.size() > 20 ? "..." : "") +
+       ")</text>\n";
   for (std::size_t i = 0; i < curves.size(); ++i) {
     const CandidateMatch& c = *curves[i];
     const bool assumed = c.restitution->damping_used == "required";
@@ -813,12 +862,13 @@ std::string restitution_chart_svg(const Plan& p) {
     ly += 18;
     std::string label = std::to_string(c.rank) + ". " + c.material.name;
     if (label.size() > 26) label = label.substr(0, 23) + "...";
-    s += "<line x1=\"" + f1(right + 15) + "\" y1=\"" + f1(ly) + "\" x2=\"" + f1(right + 45) + "\" y2=\"" + f1(ly) + "\" stroke=\"" +
-         colour + "\" stroke-width=\"2\"" + (assumed ? " stroke-dasharray=\"6 4\"" : "") + "/><text x=\"" + f1(right + 50) +
-         "\" y=\"" + f1(ly + 4) + "\" font-size=\"11\">" + xml(label) + "</text>\n";
+    s += "<line x1=\"" + f1(right + 15) + "\" y1=\"" + f1(ly) + "\" x2=\"" + f1(right + 45) + "\" y2=\"" + f1(ly) +
+         "\" stroke=\"" + colour + "\" stroke-width=\"2\"" + (assumed ? " stroke-dasharray=\"6 4\"" : "") +
+         "/><text x=\"" + f1(right + 50) + "\" y=\"" + f1(ly + 4) + "\" font-size=\"11\">" + xml(label) + "</text>\n";
   }
   s += "<text x=\"" + f1(right + 15) + "\" y=\"" + f1(ly + 30) + "\" font-size=\"10\">dashed: A unknown, the</text>\n";
-  s += "<text x=\"" + f1(right + 15) + "\" y=\"" + f1(ly + 43) + "\" font-size=\"10\">required A' = &#955;A assumed</text>\n";
+  s += "<text x=\"" + f1(right + 15) + "\" y=\"" + f1(ly + 43) +
+       "\" font-size=\"10\">required A' = &#955;A assumed</text>\n";
   s += "</svg>\n";
   return s;
 }
@@ -878,7 +928,8 @@ std::string markdown_to_html(const std::string& md) {
       if (!in_table) out += "<table>\n", in_table = true, header_row = true;
       if (line.rfind("|---", 0) == 0) continue;
       out += "<tr>";
-      for (const std::string& c : table_cells(line)) out += (header_row ? "<th>" : "<td>") + inline_md(c) + (header_row ? "</th>" : "</td>");
+      for (const std::string& c : table_cells(line))
+        out += (header_row ? "<th>" : "<td>") + inline_md(c) + (header_row ? "</th>" : "</td>");
       out += "</tr>\n";
       header_row = false;
     } else if (line.rfind("# ", 0) == 0) {
@@ -901,17 +952,20 @@ std::string plan_html(const Plan& p) {
   std::string md = plan_markdown(p);
   std::string body = markdown_to_html(md);
   // The charts go after the candidates table.
-  const std::string charts = "<h2>Charts</h2>\n<div class=\"charts\">\n<figure id=\"ashby-chart\">\n" + ashby_chart_svg(p) +
-                             "<figcaption>Every database material with a Poisson ratio (colour: category); the dashed "
-                             "line is Y/(1-&#957;&#178;) = K' &#961;, on which a material meets the elastic condition "
-                             "exactly; circles: the listed candidates.</figcaption>\n</figure>\n"
-                             "<figure id=\"restitution-chart\">\n" + restitution_chart_svg(p) +
-                             "<figcaption>Coefficient of restitution of the original collision at impact speed g "
-                             "and of the lab collision at g' = (&#945;/&#955;) g, particle-particle.</figcaption>\n</figure>\n</div>\n";
+  const std::string charts =
+      "<h2>Charts</h2>\n<div class=\"charts\">\n<figure id=\"ashby-chart\">\n" + ashby_chart_svg(p) +
+      "<figcaption>Every database material with a Poisson ratio (colour: category); the dashed "
+      "line is Y/(1-&#957;&#178;) = K' &#961;, on which a material meets the elastic condition "
+      "exactly; circles: the listed candidates.</figcaption>\n</figure>\n"
+      "<figure id=\"restitution-chart\">\n" +
+      restitution_chart_svg(p) +
+      "<figcaption>Coefficient of restitution of the original collision at impact speed g "
+      "and of the lab collision at g' = (&#945;/&#955;) g, particle-particle.</figcaption>\n</figure>\n</div>\n";
   const std::string marker = "<h2>Sources";
   const std::size_t at = body.find(marker);
   body.insert(at == std::string::npos ? body.size() : at, charts);
-  return "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>grainscale plan: " + xml(p.scene_name) +
+  return "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>grainscale plan: " +
+         xml(p.scene_name) +
          "</title>\n<style>\n"
          "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222;line-height:1.4}\n"
          "table{border-collapse:collapse;margin:1em 0;font-size:0.9em}\n"
@@ -966,7 +1020,8 @@ std::string render_match(const Scene& scene, const MatchResult& r, std::size_t t
     d["free_variables"] = r.free_variables;
     d["scale_variables"] = {{"alpha", variable_json(r.scale.alpha, r.scale.alpha.value)},
                             {"time_factor", variable_json(r.scale.time_factor, r.scale.time_factor.value)},
-                            {"centrifuge_factor", variable_json(r.scale.centrifuge_factor, r.scale.centrifuge_factor.value)}};
+                            {"centrifuge_factor",
+                             variable_json(r.scale.centrifuge_factor, r.scale.centrifuge_factor.value)}};
     d["objective"] = r.objective;
     d["criterion"] = to_string(r.criterion);
     d["ranking"] = ranking_json(r.criterion, r.tolerance, r.uncertainty_samples, r.uncertainty_seed, r.ranking_rule,
@@ -983,8 +1038,8 @@ std::string render_match(const Scene& scene, const MatchResult& r, std::size_t t
   if (r.free_variables.empty()) o << " none";
   for (const std::string& v : r.free_variables) o << ' ' << v;
   o << "\n" << r.candidates.size() << " candidates; objective: " << r.objective << "\n";
-  o << criterion_line(r.criterion) << "\n" << uncertainty_line(r.uncertainty_samples, r.uncertainty_seed, r.tolerance)
-    << "\n\n";
+  o << criterion_line(r.criterion) << "\n"
+    << uncertainty_line(r.uncertainty_samples, r.uncertainty_seed, r.tolerance) << "\n\n";
   o << "  #  " << pad("material", 40) << pad("alpha", 10) << pad("lambda", 10) << pad("n", 9) << pad("objective", 10)
     << pad("+/- sd", 8) << pad("P(best)", 9) << pad("checked", 8) << pad("max|d eps|", 11) << pad("damping", 10)
     << "mismatch\n";
@@ -993,17 +1048,22 @@ std::string render_match(const Scene& scene, const MatchResult& r, std::size_t t
     std::string name = c.material.name + (c.is_original ? " (original)" : "");
     if (name.size() > 38) name = name.substr(0, 35) + "...";
     o << "  " << pad(std::to_string(c.rank), 3) << pad(name, 40) << pad(num(c.scale.alpha, 4), 10)
-      << pad(num(c.scale.time_factor, 4), 10) << pad(num(c.scale.centrifuge_factor, 4), 9) << pad(num(c.objective, 4), 10)
-      << pad(sd_cell(c), 8) << pad(probability_cell(c), 9) << pad(checked_cell(c), 8)
+      << pad(num(c.scale.time_factor, 4), 10) << pad(num(c.scale.centrifuge_factor, 4), 9)
+      << pad(num(c.objective, 4), 10) << pad(sd_cell(c), 8) << pad(probability_cell(c), 9) << pad(checked_cell(c), 8)
       << pad(c.restitution ? num(c.restitution->max_abs_diff, 3) : "-", 11)
-      << pad(!c.damping_checked ? "n/a" : *c.damping_checked ? "checked" : "unchecked", 10) << mismatch_summary(c) << "\n";
+      << pad(!c.damping_checked   ? "n/a"
+             : *c.damping_checked ? "checked"
+                                  : "unchecked",
+             10)
+      << mismatch_summary(c) << "\n";
     if (c.lab_fluid) o << "     lab fluid: " << c.lab_fluid->label() << "\n";
     for (const std::string& d : c.demotion_reasons) o << "     demoted: " << d << "\n";
     if (!c.near_tie_with.empty()) o << "     near tie with: " << tie_list(c) << "\n";
     for (const std::string& w : c.warnings) o << "     warning: " << w << "\n";
   }
   if (r.original) {
-    o << "\n" << (r.original->rank == 0 ? std::string("  (outside the candidate filter)\n") : std::string())
+    o << "\n"
+      << (r.original->rank == 0 ? std::string("  (outside the candidate filter)\n") : std::string())
       << original_line(*r.original);
   }
   return escape_control_characters(o.str());

@@ -38,8 +38,8 @@ using RkState = std::array<double, kRkStates>;
 /// One step of length h from y (k0 = f(y), already known): the solution `out` and the error
 /// estimate `err`. `f(const double* y, double* dydt)`.
 template <typename F>
-inline void rk_table_step(const RkTable& t, const F& f, const RkState& y, const RkState& k0, double h,
-                          RkState& out, RkState& err) {
+inline void rk_table_step(const RkTable& t, const F& f, const RkState& y, const RkState& k0, double h, RkState& out,
+                          RkState& err) {
   double k[kRkMaxStages][kRkStates];
   for (int n = 0; n < kRkStates; ++n) k[0][n] = k0[n];
   for (int i = 1; i < t.stages; ++i) {
@@ -71,8 +71,7 @@ inline void rk_table_step(const RkTable& t, const F& f, const RkState& y, const 
 inline RkState hermite(const RkState& y0, const RkState& f0, const RkState& y1, const RkState& f1, double h,
                        double theta) {
   const double t2 = theta * theta, t3 = t2 * theta;
-  const double h00 = 2.0 * t3 - 3.0 * t2 + 1.0, h10 = t3 - 2.0 * t2 + theta, h01 = -2.0 * t3 + 3.0 * t2,
-               h11 = t3 - t2;
+  const double h00 = 2.0 * t3 - 3.0 * t2 + 1.0, h10 = t3 - 2.0 * t2 + theta, h01 = -2.0 * t3 + 3.0 * t2, h11 = t3 - t2;
   RkState y{};
   for (int n = 0; n < kRkStates; ++n) y[n] = h00 * y0[n] + h * h10 * f0[n] + h01 * y1[n] + h * h11 * f1[n];
   return y;

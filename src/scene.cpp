@@ -51,14 +51,12 @@ struct MaterialParameter {
 
 const std::vector<MaterialParameter>& material_parameters() {
   static const std::vector<MaterialParameter> params = {
-      {Effect::viscoelastic, "damping", "the dissipative constant A (in s)", "\"20 us\"",
-       &SceneMaterial::damping_s},
-      {Effect::coulomb_friction, "friction", "the Coulomb friction coefficient mu", "0.1",
-       &SceneMaterial::friction},
-      {Effect::rolling_friction, "rolling_friction", "the rolling-friction coefficient mu_r",
-       "0.01", &SceneMaterial::rolling_friction},
-      {Effect::cohesion_jkr, "surface_energy", "the surface energy gamma (in J/m^2)",
-       "\"0.05 J/m^2\"", &SceneMaterial::surface_energy_j_m2},
+      {Effect::viscoelastic, "damping", "the dissipative constant A (in s)", "\"20 us\"", &SceneMaterial::damping_s},
+      {Effect::coulomb_friction, "friction", "the Coulomb friction coefficient mu", "0.1", &SceneMaterial::friction},
+      {Effect::rolling_friction, "rolling_friction", "the rolling-friction coefficient mu_r", "0.01",
+       &SceneMaterial::rolling_friction},
+      {Effect::cohesion_jkr, "surface_energy", "the surface energy gamma (in J/m^2)", "\"0.05 J/m^2\"",
+       &SceneMaterial::surface_energy_j_m2},
   };
   return params;
 }
@@ -77,10 +75,9 @@ void validate_material(const SceneMaterial& m, const std::string& pointer, const
     const std::optional<double>& value = m.*(p.field);
     if (scene.has(p.effect)) {
       if (!value) {
-        fail_at(pointer, "the effect " + std::string(to_string(p.effect)) + " needs " + p.what +
-                             ", which material \"" + m.name + "\" does not have (" + m.source +
-                             "); give it inline, e.g. {\"name\": \"" + m.name + "\", \"" + p.key +
-                             "\": " + p.example + "}");
+        fail_at(pointer, "the effect " + std::string(to_string(p.effect)) + " needs " + p.what + ", which material \"" +
+                             m.name + "\" does not have (" + m.source + "); give it inline, e.g. {\"name\": \"" +
+                             m.name + "\", \"" + p.key + "\": " + p.example + "}");
       }
       require_positive(pointer + "/" + p.key, *value, "");
     } else if (value) {
@@ -109,8 +106,8 @@ void validate_simulation(const Scene& scene) {
   require_positive(p + "/duration", s.duration_s, "s");
   if (!(std::isfinite(s.averaging_from_s) && s.averaging_from_s >= 0.0 && s.averaging_from_s < s.duration_s)) {
     fail_at(p + "/averaging/from", "= " + format_number(s.averaging_from_s) +
-                                       " s is out of range: must lie in [0, duration = " +
-                                       format_number(s.duration_s) + " s)");
+                                       " s is out of range: must lie in [0, duration = " + format_number(s.duration_s) +
+                                       " s)");
   }
   require_positive(p + "/averaging/block", s.block_s, "s");
   if (!(std::isfinite(s.sample_s) && s.sample_s > 0.0 && s.sample_s <= s.block_s)) {
@@ -119,8 +116,8 @@ void validate_simulation(const Scene& scene) {
   }
   require_positive(p + "/profile/bin", s.profile_bin_m, "m");
   if (!(std::isfinite(s.profile_top_m) && s.profile_top_m > s.profile_bin_m)) {
-    fail_at(p + "/profile/top", "= " + format_number(s.profile_top_m) + " m is out of range: must exceed bin = " +
-                                    format_number(s.profile_bin_m) + " m");
+    fail_at(p + "/profile/top", "= " + format_number(s.profile_top_m) +
+                                    " m is out of range: must exceed bin = " + format_number(s.profile_bin_m) + " m");
   }
   require_in(p + "/size_classes", s.size_classes, 1, 64, "[1, 64]");
   require_in(p + "/steps_per_collision", s.steps_per_collision, 5.0, 1e7, "[5, 1e7]");
@@ -133,9 +130,7 @@ const char* to_string(SimulationBase base) { return base == SimulationBase::roug
 
 const char* to_string(RadiusBinning binning) { return binning == RadiusBinning::snap ? "snap" : "continuous"; }
 
-bool Scene::has(Effect effect) const {
-  return std::find(effects.begin(), effects.end(), effect) != effects.end();
-}
+bool Scene::has(Effect effect) const { return std::find(effects.begin(), effects.end(), effect) != effects.end(); }
 
 void Scene::validate() const {
   if (schema_version != 1) {
@@ -145,15 +140,13 @@ void Scene::validate() const {
   for (std::size_t i = 0; i < effects.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
       if (effects[i] == effects[j]) {
-        fail_at("/effects/" + std::to_string(i),
-                "\"" + std::string(to_string(effects[i])) + "\" is listed twice");
+        fail_at("/effects/" + std::to_string(i), "\"" + std::string(to_string(effects[i])) + "\" is listed twice");
       }
     }
     const EffectRule& rule = rule_for(effects[i]);
     if (rule.needs && !has(*rule.needs)) {
-      fail_at("/effects", "the effect " + std::string(to_string(effects[i])) + " needs " +
-                              to_string(*rule.needs) + ": add \"" + to_string(*rule.needs) +
-                              "\" to /effects");
+      fail_at("/effects", "the effect " + std::string(to_string(effects[i])) + " needs " + to_string(*rule.needs) +
+                              ": add \"" + to_string(*rule.needs) + "\" to /effects");
     }
   }
   if (has(Effect::gravity)) {
@@ -198,8 +191,8 @@ void Scene::validate() const {
     require_positive("/impact_speeds/max", impact_speeds->max_m_s, "m/s");
     if (impact_speeds->max_m_s < impact_speeds->min_m_s) {
       fail_at("/impact_speeds/max", "= " + format_number(impact_speeds->max_m_s) +
-                                        " m/s is below /impact_speeds/min = " +
-                                        format_number(impact_speeds->min_m_s) + " m/s");
+                                        " m/s is below /impact_speeds/min = " + format_number(impact_speeds->min_m_s) +
+                                        " m/s");
     }
   }
   for (std::size_t i = 0; i < observation_times_s.size(); ++i) {
@@ -209,8 +202,9 @@ void Scene::validate() const {
   if (lab.alpha) {
     require_positive("/lab/alpha", *lab.alpha, "");
     if (lab.max_length_m || lab.min_particle_radius_m || lab.max_particle_radius_m) {
-      fail_at("/lab/alpha", "cannot be combined with the bounds max_length, min_particle_radius, "
-                            "max_particle_radius: give either a fixed alpha or bounds");
+      fail_at("/lab/alpha",
+              "cannot be combined with the bounds max_length, min_particle_radius, "
+              "max_particle_radius: give either a fixed alpha or bounds");
     }
   }
   if (lab.max_length_m) require_positive("/lab/max_length", *lab.max_length_m, "m");
@@ -222,13 +216,13 @@ void Scene::validate() const {
   }
   if (lab.min_particle_radius_m && lab.max_particle_radius_m &&
       *lab.max_particle_radius_m < *lab.min_particle_radius_m) {
-    fail_at("/lab/max_particle_radius", "= " + format_number(*lab.max_particle_radius_m) +
-                                            " m is below /lab/min_particle_radius = " +
-                                            format_number(*lab.min_particle_radius_m) + " m");
+    fail_at("/lab/max_particle_radius",
+            "= " + format_number(*lab.max_particle_radius_m) +
+                " m is below /lab/min_particle_radius = " + format_number(*lab.min_particle_radius_m) + " m");
   }
   if (!(std::isfinite(lab.centrifuge_min) && lab.centrifuge_min >= 1.0)) {
-    fail_at("/lab/centrifuge_factor", "minimum = " + format_number(lab.centrifuge_min) +
-                                          " is out of range: must be a finite number >= 1");
+    fail_at("/lab/centrifuge_factor",
+            "minimum = " + format_number(lab.centrifuge_min) + " is out of range: must be a finite number >= 1");
   }
   if (!(std::isfinite(lab.centrifuge_max) && lab.centrifuge_max >= lab.centrifuge_min)) {
     fail_at("/lab/centrifuge_factor", "maximum = " + format_number(lab.centrifuge_max) +
@@ -240,19 +234,21 @@ void Scene::validate() const {
   }
   if (lab.centrifuge_radius_m) {
     if (!(std::isfinite(*lab.centrifuge_radius_m) && *lab.centrifuge_radius_m > 0.0)) {
-      fail_at("/lab/centrifuge_radius", "= " + format_number(*lab.centrifuge_radius_m) +
-                                            " m is out of range: must be a finite length > 0");
+      fail_at("/lab/centrifuge_radius",
+              "= " + format_number(*lab.centrifuge_radius_m) + " m is out of range: must be a finite length > 0");
     }
     if (lab.centrifuge_max <= 1.0) {
-      fail_at("/lab/centrifuge_radius", "is given but /lab/centrifuge_factor allows no centrifuge (n = 1): give a "
-                                        "factor or range above 1, or remove the radius");
+      fail_at("/lab/centrifuge_radius",
+              "is given but /lab/centrifuge_factor allows no centrifuge (n = 1): give a "
+              "factor or range above 1, or remove the radius");
     }
   }
   if (simulation) validate_simulation(*this);
   if (lab.time_factor) {
     if (has(Effect::gravity)) {
-      fail_at("/lab/time_factor", "cannot be given with the effect gravity: gravity fixes it, "
-                                  "lambda = sqrt(alpha / n)");
+      fail_at("/lab/time_factor",
+              "cannot be given with the effect gravity: gravity fixes it, "
+              "lambda = sqrt(alpha / n)");
     }
     require_positive("/lab/time_factor", *lab.time_factor, "");
   }
@@ -265,9 +261,7 @@ namespace {
 
 std::string escape_key(const std::string& key) { return detail::json_pointer_escape(key); }
 
-std::string child(const std::string& pointer, const std::string& key) {
-  return pointer + "/" + escape_key(key);
-}
+std::string child(const std::string& pointer, const std::string& key) { return pointer + "/" + escape_key(key); }
 
 std::string show(const json& v) { return detail::json_excerpt(v); }
 
@@ -286,9 +280,10 @@ class Reader {
 
   Scene read(const json& doc) {
     Scene scene;
-    const json& root = object(doc, "", {"schema_version", "name", "description", "effects", "gravity",
-                                         "particles", "wall", "fluid", "lengths", "impact_speeds",
-                                         "observation_times", "lab", "candidates", "simulation", "criterion"});
+    const json& root =
+        object(doc, "",
+               {"schema_version", "name", "description", "effects", "gravity", "particles", "wall", "fluid", "lengths",
+                "impact_speeds", "observation_times", "lab", "candidates", "simulation", "criterion"});
     const json& version = required(root, "", "schema_version", "the scene format version, 1");
     if (!version.is_number_integer() || version.get<long long>() != 1) {
       fail("/schema_version", "= " + show(version) + " is not supported: must be the integer 1");
@@ -345,14 +340,15 @@ class Reader {
     if (const json* v = find(root, "impact_speeds")) {
       const json& s = object(*v, "/impact_speeds", {"min", "max"});
       SpeedRange range;
-      range.min_m_s = positive(required(s, "/impact_speeds", "min", "a speed, e.g. \"0.05 m/s\""),
-                               "/impact_speeds/min", Dimension::speed);
-      range.max_m_s = positive(required(s, "/impact_speeds", "max", "a speed, e.g. \"2 m/s\""),
-                               "/impact_speeds/max", Dimension::speed);
+      range.min_m_s = positive(required(s, "/impact_speeds", "min", "a speed, e.g. \"0.05 m/s\""), "/impact_speeds/min",
+                               Dimension::speed);
+      range.max_m_s = positive(required(s, "/impact_speeds", "max", "a speed, e.g. \"2 m/s\""), "/impact_speeds/max",
+                               Dimension::speed);
       scene.impact_speeds = range;
     } else if (scene.has(Effect::viscoelastic)) {
-      fail("/impact_speeds", "is required by the effect viscoelastic (the restitution is predicted "
-                             "at these speeds): {\"min\": \"0.05 m/s\", \"max\": \"2 m/s\"}");
+      fail("/impact_speeds",
+           "is required by the effect viscoelastic (the restitution is predicted "
+           "at these speeds): {\"min\": \"0.05 m/s\", \"max\": \"2 m/s\"}");
     }
     if (const json* v = find(root, "observation_times")) {
       if (!v->is_array()) fail("/observation_times", "expected an array of times, got " + type_of(*v));
@@ -362,8 +358,8 @@ class Reader {
       }
     }
     if (const json* v = find(root, "criterion")) {
-      scene.criterion = choice(*v, "/criterion", {"force", "overlap"}) == 0 ? EndCriterion::force
-                                                                            : EndCriterion::overlap;
+      scene.criterion =
+          choice(*v, "/criterion", {"force", "overlap"}) == 0 ? EndCriterion::force : EndCriterion::overlap;
     }
     if (const json* v = find(root, "lab")) scene.lab = lab(*v);
     if (const json* v = find(root, "candidates")) scene.candidates = candidates(*v);
@@ -395,8 +391,7 @@ class Reader {
     return it == object.end() ? nullptr : &*it;
   }
 
-  const json& required(const json& object, const std::string& pointer, const char* key,
-                       const std::string& what) const {
+  const json& required(const json& object, const std::string& pointer, const char* key, const std::string& what) const {
     const json* v = find(object, key);
     if (!v) fail(pointer.empty() ? "(document root)" : pointer, "missing \"" + std::string(key) + "\": " + what);
     return *v;
@@ -416,11 +411,11 @@ class Reader {
         fail(pointer, e.what());
       }
     }
-    fail(pointer, "expected a " + std::string(to_string(d)) +
-                      (d == Dimension::dimensionless ? " number"
-                                                     : std::string(": a number in ") + si_unit(d) +
-                                                           " or a string with a unit") +
-                      ", got " + type_of(v) + " " + show(v));
+    fail(pointer,
+         "expected a " + std::string(to_string(d)) +
+             (d == Dimension::dimensionless ? " number"
+                                            : std::string(": a number in ") + si_unit(d) + " or a string with a unit") +
+             ", got " + type_of(v) + " " + show(v));
   }
 
   double positive(const json& v, const std::string& pointer, Dimension d) const {
@@ -438,7 +433,8 @@ class Reader {
   }
 
   std::vector<Effect> effects(const json& v) const {
-    if (!v.is_array()) fail("/effects", "expected an array of effect names (" + effect_names() + "), got " + type_of(v));
+    if (!v.is_array())
+      fail("/effects", "expected an array of effect names (" + effect_names() + "), got " + type_of(v));
     std::vector<Effect> out;
     for (std::size_t i = 0; i < v.size(); ++i) {
       const std::string pointer = "/effects/" + std::to_string(i);
@@ -461,8 +457,9 @@ class Reader {
       }
       return *m;
     }
-    const json& o = object(v, pointer, {"name", "youngs_modulus", "poisson_ratio", "density", "damping",
-                                        "friction", "rolling_friction", "surface_energy", "source"});
+    const json& o = object(v, pointer,
+                           {"name", "youngs_modulus", "poisson_ratio", "density", "damping", "friction",
+                            "rolling_friction", "surface_energy", "source"});
     SceneMaterial m;
     bool from_database = false;
     if (const json* name = find(o, "name")) {
@@ -580,8 +577,8 @@ class Reader {
                                     (lo <= 0 || v.get<unsigned long long>() >= static_cast<unsigned long long>(lo))
                               : v.get<long long>() >= lo && v.get<long long>() <= hi;
     if (!in_range) {
-      fail(pointer, "= " + show(v) + " is out of range: must lie in [" + std::to_string(lo) + ", " +
-                        std::to_string(hi) + "]");
+      fail(pointer,
+           "= " + show(v) + " is out of range: must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     }
     return v.get<long long>();
   }
@@ -601,10 +598,11 @@ class Reader {
   // The /simulation block. Defaults come from the rest of the scene, so it is read last.
   SimulationSpec simulation(const json& v, const Scene& scene) const {
     const std::string p = "/simulation";
-    const json& o = object(v, p, {"geometry", "slope", "particle_count", "radius_spread", "base", "base_radius",
-                                  "periodic_length", "box_height", "duration", "averaging", "profile",
-                                  "size_classes", "radius_binning", "steps_per_collision",
-                                  "reference_impact_speed", "end_criterion", "seed"});
+    const json& o =
+        object(v, p,
+               {"geometry", "slope", "particle_count", "radius_spread", "base", "base_radius", "periodic_length",
+                "box_height", "duration", "averaging", "profile", "size_classes", "radius_binning",
+                "steps_per_collision", "reference_impact_speed", "end_criterion", "seed"});
     SimulationSpec sim;
     const json& geometry = required(o, p, "geometry", "the kind of system, \"inclined_plane\"");
     choice(geometry, p + "/geometry", {"inclined_plane"});  // the only kind so far
@@ -614,8 +612,8 @@ class Reader {
       fail(p + "/slope", "= " + show(slope) + ": give the angle with its unit, e.g. \"15 deg\" or \"0.26 rad\"");
     }
     sim.slope_rad = non_negative(slope, p + "/slope", Dimension::plane_angle);
-    sim.particle_count = static_cast<int>(
-        integer(required(o, p, "particle_count", "the number of flowing particles"), p + "/particle_count", 1, 10000000));
+    sim.particle_count = static_cast<int>(integer(required(o, p, "particle_count", "the number of flowing particles"),
+                                                  p + "/particle_count", 1, 10000000));
     if (const json* x = find(o, "radius_spread")) {
       sim.radius_spread = non_negative(*x, p + "/radius_spread", Dimension::dimensionless);
     }
@@ -638,10 +636,10 @@ class Reader {
       }
       sim.periodic_length_m = system->value_m;
     }
-    sim.box_height_m = positive(required(o, p, "box_height", "the initial box height, e.g. \"4 m\""),
-                                p + "/box_height", Dimension::length);
-    sim.duration_s = positive(required(o, p, "duration", "the simulated time, e.g. \"30 s\""), p + "/duration",
-                              Dimension::time);
+    sim.box_height_m = positive(required(o, p, "box_height", "the initial box height, e.g. \"4 m\""), p + "/box_height",
+                                Dimension::length);
+    sim.duration_s =
+        positive(required(o, p, "duration", "the simulated time, e.g. \"30 s\""), p + "/duration", Dimension::time);
     const json& averaging = object(required(o, p, "averaging", "{\"from\": \"10 s\"}: when the steady state starts"),
                                    p + "/averaging", {"from", "block", "sample"});
     sim.averaging_from_s = non_negative(required(averaging, p + "/averaging", "from", "a time, e.g. \"10 s\""),
@@ -663,7 +661,7 @@ class Reader {
     }
     if (const json* x = find(o, "radius_binning")) {
       sim.radius_binning = choice(*x, p + "/radius_binning", {"snap", "continuous"}) == 0 ? RadiusBinning::snap
-                                                                                           : RadiusBinning::continuous;
+                                                                                          : RadiusBinning::continuous;
     }
     if (const json* x = find(o, "steps_per_collision")) {
       sim.steps_per_collision = positive(*x, p + "/steps_per_collision", Dimension::dimensionless);
@@ -673,13 +671,14 @@ class Reader {
     } else if (scene.impact_speeds) {
       sim.reference_impact_speed_m_s = scene.impact_speeds->max_m_s;
     } else {
-      fail(p, "missing \"reference_impact_speed\" (it sets the timestep), and /impact_speeds is not given to "
-              "take its max from");
+      fail(p,
+           "missing \"reference_impact_speed\" (it sets the timestep), and /impact_speeds is not given to "
+           "take its max from");
     }
     if (scene.criterion) sim.end_criterion = *scene.criterion;
     if (const json* x = find(o, "end_criterion")) {
-      sim.end_criterion = choice(*x, p + "/end_criterion", {"force", "overlap"}) == 0 ? EndCriterion::force
-                                                                                      : EndCriterion::overlap;
+      sim.end_criterion =
+          choice(*x, p + "/end_criterion", {"force", "overlap"}) == 0 ? EndCriterion::force : EndCriterion::overlap;
       if (scene.criterion && sim.end_criterion != *scene.criterion) {
         fail(p + "/end_criterion", "= \"" + std::string(to_string(sim.end_criterion)) +
                                        "\" contradicts /criterion = \"" + to_string(*scene.criterion) +
@@ -693,8 +692,9 @@ class Reader {
   }
 
   LabLimits lab(const json& v) const {
-    const json& o = object(v, "/lab", {"alpha", "max_length", "min_particle_radius", "max_particle_radius",
-                                       "centrifuge_factor", "time_factor", "centrifuge_radius", "particle_count"});
+    const json& o = object(v, "/lab",
+                           {"alpha", "max_length", "min_particle_radius", "max_particle_radius", "centrifuge_factor",
+                            "time_factor", "centrifuge_radius", "particle_count"});
     LabLimits lab;
     if (const json* x = find(o, "centrifuge_radius")) {
       lab.centrifuge_radius_m = positive(*x, "/lab/centrifuge_radius", Dimension::length);

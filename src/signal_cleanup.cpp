@@ -29,8 +29,7 @@ static_assert(std::atomic<bool>::is_always_lock_free && std::atomic<pid_t>::is_a
 
 void sleep_ms(long ms) {
   timespec t{ms / 1000, (ms % 1000) * 1000000L};
-  while (::nanosleep(&t, &t) != 0 && errno == EINTR) {
-  }
+  while (::nanosleep(&t, &t) != 0 && errno == EINTR) {}
 }
 
 extern "C" void on_fatal_signal(int signal) {
@@ -88,8 +87,7 @@ void stop_process_group(pid_t pid, pid_t pgid, int signal, int grace_ms) {
   ::kill(-pgid, SIGKILL);
   if (!reaped) {
     int status = 0;
-    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-    }
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
   }
   for (int waited = 0; waited < 2000 && ::kill(-pgid, 0) == 0; waited += 20) sleep_ms(20);
 }
@@ -139,8 +137,6 @@ BlockFatalSignals::BlockFatalSignals() {
   ::pthread_sigmask(SIG_BLOCK, &block, &previous_);
 }
 
-BlockFatalSignals::~BlockFatalSignals() {
-  ::pthread_sigmask(SIG_SETMASK, &previous_, nullptr);
-}
+BlockFatalSignals::~BlockFatalSignals() { ::pthread_sigmask(SIG_SETMASK, &previous_, nullptr); }
 
 }  // namespace grainscale::detail

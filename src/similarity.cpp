@@ -34,20 +34,20 @@ ScaleVariable choose_alpha(const Scene& s, const ScaleOverrides& o, std::vector<
   const double largest = largest_length_m(s);
   if (s.lab.max_length_m && largest > 0.0) {
     hi = std::min(hi, *s.lab.max_length_m / largest);
-    why += "/lab/max_length: alpha <= " + format_number(*s.lab.max_length_m) + " m / " +
-           format_number(largest) + " m; ";
+    why +=
+        "/lab/max_length: alpha <= " + format_number(*s.lab.max_length_m) + " m / " + format_number(largest) + " m; ";
   }
   if (s.particle_radius_m) {
     const double r = *s.particle_radius_m;
     if (s.lab.min_particle_radius_m) {
       lo = std::max(lo, *s.lab.min_particle_radius_m / r);
-      why += "/lab/min_particle_radius: alpha >= " + format_number(*s.lab.min_particle_radius_m) +
-             " m / " + format_number(r) + " m; ";
+      why += "/lab/min_particle_radius: alpha >= " + format_number(*s.lab.min_particle_radius_m) + " m / " +
+             format_number(r) + " m; ";
     }
     if (s.lab.max_particle_radius_m) {
       hi = std::min(hi, *s.lab.max_particle_radius_m / r);
-      why += "/lab/max_particle_radius: alpha <= " + format_number(*s.lab.max_particle_radius_m) +
-             " m / " + format_number(r) + " m; ";
+      why += "/lab/max_particle_radius: alpha <= " + format_number(*s.lab.max_particle_radius_m) + " m / " +
+             format_number(r) + " m; ";
     }
   }
   const bool bounded = !why.empty();
@@ -72,8 +72,9 @@ ScaleVariable choose_alpha(const Scene& s, const ScaleOverrides& o, std::vector<
     return a;
   }
   if (!bounded) {
-    throw InputError("/lab: no alpha: give /lab/alpha, or bounds (/lab/max_length, "
-                     "/lab/min_particle_radius, /lab/max_particle_radius), or --alpha");
+    throw InputError(
+        "/lab: no alpha: give /lab/alpha, or bounds (/lab/max_length, "
+        "/lab/min_particle_radius, /lab/max_particle_radius), or --alpha");
   }
   if (lo > hi) {
     throw InputError("/lab: the bounds leave no alpha: they need " + format_number(lo) +
@@ -136,8 +137,7 @@ ScaleVariable choose_time_factor(const Scene& s, const ScaleOverrides& o, const 
   }
   if (o.time_factor) {
     if (!(std::isfinite(*o.time_factor) && *o.time_factor > 0.0)) {
-      throw InputError("time factor override = " + format_number(*o.time_factor) +
-                       " is out of range: must be > 0");
+      throw InputError("time factor override = " + format_number(*o.time_factor) + " is out of range: must be > 0");
     }
     t.value = *o.time_factor;
     t.reason = "given on the command line";
@@ -150,8 +150,9 @@ ScaleVariable choose_time_factor(const Scene& s, const ScaleOverrides& o, const 
   }
   t.status = VariableStatus::free;
   t.value = alpha.value;
-  t.reason = "free (no gravity); default lambda = alpha keeps every speed, so the elastic "
-             "constant stays as it is";
+  t.reason =
+      "free (no gravity); default lambda = alpha keeps every speed, so the elastic "
+      "constant stays as it is";
   return t;
 }
 
@@ -162,13 +163,11 @@ std::optional<double> fluid_ratio(const std::optional<Fluid>& fluid, std::option
 }
 
 void add_material_condition(std::vector<Condition>& out, const EffectRule& rule, const ScaleVariables& v,
-                            const SceneMaterial& m, const std::optional<Fluid>& fluid,
-                            const std::string& subject) {
+                            const SceneMaterial& m, const std::optional<Fluid>& fluid, const std::string& subject) {
   const std::optional<double> value = property_value(rule.property, m, fluid);
   if (!value) {
-    throw InputError("/" + subject + "/material: the effect " + std::string(to_string(rule.effect)) +
-                     " needs " + to_string(rule.property) + ", which material \"" + m.name +
-                     "\" does not have");
+    throw InputError("/" + subject + "/material: the effect " + std::string(to_string(rule.effect)) + " needs " +
+                     to_string(rule.property) + ", which material \"" + m.name + "\" does not have");
   }
   Condition c;
   c.effect = rule.effect;
@@ -243,8 +242,7 @@ std::optional<double> property_value(Property p, const SceneMaterial& m, const s
     case Property::surface_energy_over_density:
       if (!m.surface_energy_j_m2) return std::nullopt;
       return *m.surface_energy_j_m2 / m.density_kg_m3;
-    case Property::fluid_viscosity_over_density:
-      return fluid_ratio(fluid, &Fluid::viscosity_pa_s, m.density_kg_m3);
+    case Property::fluid_viscosity_over_density: return fluid_ratio(fluid, &Fluid::viscosity_pa_s, m.density_kg_m3);
     case Property::fluid_density_ratio: return fluid_ratio(fluid, &Fluid::density_kg_m3, m.density_kg_m3);
   }
   return std::nullopt;
@@ -271,9 +269,7 @@ std::vector<Condition> similarity_conditions(const Scene& scene, const ScaleVari
         out.push_back(c);
         break;
       }
-      case Subject::particles:
-        add_material_condition(out, rule, v, scene.particles, scene.fluid, "particles");
-        break;
+      case Subject::particles: add_material_condition(out, rule, v, scene.particles, scene.fluid, "particles"); break;
       case Subject::particles_and_wall:
         add_material_condition(out, rule, v, scene.particles, scene.fluid, "particles");
         if (scene.wall) add_material_condition(out, rule, v, *scene.wall, scene.fluid, "wall");
@@ -308,13 +304,10 @@ SceneMaterial ideal_scaled_material(const SceneMaterial& original, const std::ve
       case Property::damping: m.damping_s = c.required_value; break;
       case Property::friction: m.friction = c.required_value; break;
       case Property::rolling_friction: m.rolling_friction = c.required_value; break;
-      case Property::surface_energy_over_density:
-        m.surface_energy_j_m2 = c.required_value * m.density_kg_m3;
-        break;
+      case Property::surface_energy_over_density: m.surface_energy_j_m2 = c.required_value * m.density_kg_m3; break;
       case Property::gravity_acceleration:
       case Property::fluid_viscosity_over_density:
-      case Property::fluid_density_ratio:
-        break;  // met by the lab (gravity) or the lab fluid, not by the material
+      case Property::fluid_density_ratio: break;  // met by the lab (gravity) or the lab fluid, not by the material
     }
   }
   return m;
@@ -379,9 +372,8 @@ SimilarityReport analyse_similarity(const Scene& scene, const ScaleOverrides& ov
     const double g = scene.impact_speeds ? scene.impact_speeds->min_m_s : 1.0;
     const ContactPair original = pair_of(scene.particles, radius, std::nullopt);
     const ContactPair naive = pair_of(scene.particles, v.alpha * radius, std::nullopt);
-    r.naive.beta_factor =
-        beta_of(1.0, naive.kappa_n_m1_5 / naive.effective_mass_kg, g * speed_factor) /
-        beta_of(1.0, original.kappa_n_m1_5 / original.effective_mass_kg, g);
+    r.naive.beta_factor = beta_of(1.0, naive.kappa_n_m1_5 / naive.effective_mass_kg, g * speed_factor) /
+                          beta_of(1.0, original.kappa_n_m1_5 / original.effective_mass_kg, g);
     r.naive.beta_factor_formula = std::pow(v.alpha, -1.0) * std::pow(speed_factor, 0.2);
   }
   if (scene.impact_speeds) {
@@ -394,8 +386,7 @@ SimilarityReport analyse_similarity(const Scene& scene, const ScaleOverrides& ov
     const double g = scene.impact_speeds->max_m_s;
     if (g / sound_speed > 0.01) {
       r.warnings.push_back("impact speed " + brief(g) + " m/s / sound speed " + brief(sound_speed) +
-                           " m/s = " + brief(g / sound_speed) +
-                           " > 0.01: outside the quasi-static Hertz model");
+                           " m/s = " + brief(g / sound_speed) + " > 0.01: outside the quasi-static Hertz model");
     }
   }
   if (!scene.has(Effect::viscoelastic)) {
@@ -440,7 +431,8 @@ SimilarityReport analyse_similarity(const Scene& scene, const ScaleOverrides& ov
       cmp.original_duration_s = cmp.original.duration * so.tau0_s;
       cmp.scaled_duration_s = cmp.scaled.duration * ss.tau0_s;
       // Model validity (docs/model.md §2.9).
-      // Validity uses the physical (force-end) duration whatever the criterion (docs/collision.md, "End of the collision").
+      // Validity uses the physical (force-end) duration whatever the criterion (docs/collision.md, "End of the
+      // collision").
       double physical_duration_s = cmp.original_duration_s;
       if (options.criterion != EndCriterion::force) {
         const CollisionResult f = solver.solve(so.beta, EndCriterion::force);
@@ -448,14 +440,14 @@ SimilarityReport analyse_similarity(const Scene& scene, const ScaleOverrides& ov
         if (f.ended) physical_duration_s = f.duration * so.tau0_s;
       }
       if (cmp.original.ended && *original.damping_s > 0.1 * physical_duration_s) {
-        r.warnings.push_back(std::string(pc.name) + " at " + brief(g) + " m/s: A = " +
-                             brief(*original.damping_s) + " s > 0.1 x collision time " +
-                             brief(physical_duration_s) + " s (force end), outside the viscoelastic model");
+        r.warnings.push_back(std::string(pc.name) + " at " + brief(g) + " m/s: A = " + brief(*original.damping_s) +
+                             " s > 0.1 x collision time " + brief(physical_duration_s) +
+                             " s (force end), outside the viscoelastic model");
       }
       for (const CollisionResult* res : {&cmp.original, &cmp.scaled, &cmp.naive}) {
         if (!res->ended) {
-          r.warnings.push_back(std::string(pc.name) + " at " + brief(g) + " m/s: collision (beta = " +
-                               brief(res->beta) + ") did not end: " + res->message);
+          r.warnings.push_back(std::string(pc.name) + " at " + brief(g) +
+                               " m/s: collision (beta = " + brief(res->beta) + ") did not end: " + res->message);
         }
       }
       r.naive.collisions.push_back(cmp);

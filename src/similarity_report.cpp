@@ -86,7 +86,8 @@ std::string similarity_report_json(const Scene& scene, const SimilarityReport& r
   }
   doc["dimensionless_groups"] = r.dimensionless_groups;
   doc["lengths"] = ojson::object();
-  for (const ScaledLength& l : r.lengths) doc["lengths"][l.name] = {{"original_m", l.original_m}, {"scaled_m", l.scaled_m}};
+  for (const ScaledLength& l : r.lengths)
+    doc["lengths"][l.name] = {{"original_m", l.original_m}, {"scaled_m", l.scaled_m}};
   doc["observation_times"] = ojson::array();
   for (const ScaledTime& t : r.observation_times) {
     doc["observation_times"].push_back({{"original_s", t.original_s}, {"scaled_s", t.scaled_s}});

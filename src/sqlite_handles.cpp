@@ -50,8 +50,10 @@ void Connection::fail(int rc, const std::string& what) const {
 void Connection::throw_locked() const {
   // One message whatever the operation that met the lock, so every verb says the same.
   const std::string timeout = busy_timeout_ms_ ? " of " + std::to_string(busy_timeout_ms_) + " ms" : "";
-  throw DatabaseLockedError(label_ + ": database is locked (another process holds a write transaction; waited for "
-                            "the busy timeout" + timeout + "): try again later, or raise the busy timeout");
+  throw DatabaseLockedError(label_ +
+                            ": database is locked (another process holds a write transaction; waited for "
+                            "the busy timeout" +
+                            timeout + "): try again later, or raise the busy timeout");
 }
 
 void Connection::set_busy_timeout(int milliseconds) {

@@ -28,20 +28,27 @@ std::size_t utf8_sequence_length(std::string_view text, std::size_t i) {
   unsigned lo = 0x80, hi = 0xBF;  // allowed range of the second byte
   if (c < 0x80) return 1;
   if (c >= 0xC2 && c <= 0xDF) len = 2;
-  else if (c == 0xE0) { len = 3; lo = 0xA0; }
-  else if (c == 0xED) { len = 3; hi = 0x9F; }
-  else if (c >= 0xE1 && c <= 0xEF) len = 3;
-  else if (c == 0xF0) { len = 4; lo = 0x90; }
-  else if (c >= 0xF1 && c <= 0xF3) len = 4;
-  else if (c == 0xF4) { len = 4; hi = 0x8F; }
-  else return 0;
+  else if (c == 0xE0) {
+    len = 3;
+    lo = 0xA0;
+  } else if (c == 0xED) {
+    len = 3;
+    hi = 0x9F;
+  } else if (c >= 0xE1 && c <= 0xEF) len = 3;
+  else if (c == 0xF0) {
+    len = 4;
+    lo = 0x90;
+  } else if (c >= 0xF1 && c <= 0xF3) len = 4;
+  else if (c == 0xF4) {
+    len = 4;
+    hi = 0x8F;
+  } else return 0;
   if (i + len > text.size() || byte(i + 1) < lo || byte(i + 1) > hi) return 0;
   for (std::size_t k = 2; k < len; ++k) {
     if (byte(i + k) < 0x80 || byte(i + k) > 0xBF) return 0;
   }
   return len;
 }
-
 
 std::string escape_control_characters(std::string_view text) {
   std::string out;
@@ -60,8 +67,9 @@ std::string escape_control_characters(std::string_view text) {
       append_hex(out, "\\u00", static_cast<unsigned char>(text[i + 1]));  // U+0080..U+009F
       i += 2;
     } else if (len == 3 && is_bidi_control(text, i)) {
-      append_hex(out, "\\u20", ((static_cast<unsigned char>(text[i + 1]) & 0x03u) << 6) |
-                                    (static_cast<unsigned char>(text[i + 2]) & 0x3Fu));
+      append_hex(out, "\\u20",
+                 ((static_cast<unsigned char>(text[i + 1]) & 0x03u) << 6) |
+                     (static_cast<unsigned char>(text[i + 2]) & 0x3Fu));
       i += 3;
     } else {
       out.append(text, i, len);

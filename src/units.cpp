@@ -23,10 +23,9 @@ namespace grainscale {
 namespace {
 
 constexpr std::array<Dimension, 10> kDimensions = {
-    Dimension::dimensionless, Dimension::length,         Dimension::time,
-    Dimension::speed,         Dimension::acceleration,   Dimension::pressure,
-    Dimension::density,       Dimension::surface_energy, Dimension::dynamic_viscosity,
-    Dimension::plane_angle};
+    Dimension::dimensionless,     Dimension::length,     Dimension::time,    Dimension::speed,
+    Dimension::acceleration,      Dimension::pressure,   Dimension::density, Dimension::surface_energy,
+    Dimension::dynamic_viscosity, Dimension::plane_angle};
 
 const char* example_of(Dimension d) {
   switch (d) {
@@ -54,8 +53,7 @@ std::string trim(const std::string& s) {
 std::string expectation(Dimension d) {
   const std::string what = std::string("expected a ") + to_string(d);
   if (d == Dimension::dimensionless) return what + " number (e.g. \"" + example_of(d) + "\")";
-  return what + " (a number and a unit convertible to " + si_unit(d) + ", e.g. \"" + example_of(d) +
-         "\")";
+  return what + " (a number and a unit convertible to " + si_unit(d) + ", e.g. \"" + example_of(d) + "\")";
 }
 
 // The unit system, read once; UDUNITS-2 is not thread-safe, so every use holds `mutex`.
@@ -78,8 +76,8 @@ class UnitSystem {
     // quotient be dimensionless, so "5 m^-1" is not a length.
     detail::UtUnit quotient(ut_divide(unit.get(), target));
     if (!ut_are_convertible(unit.get(), target) || !quotient || !ut_is_dimensionless(quotient.get())) {
-      throw InputError("\"" + text + "\" has the wrong dimension: \"" + unit_text + "\" is not a " +
-                       to_string(d) + "; " + expectation(d));
+      throw InputError("\"" + text + "\" has the wrong dimension: \"" + unit_text + "\" is not a " + to_string(d) +
+                       "; " + expectation(d));
     }
     detail::CvConverter converter(ut_get_converter(unit.get(), target));
     if (!converter) {
@@ -108,13 +106,12 @@ class UnitSystem {
     const std::string path = (env && *env) ? env : GRAINSCALE_UDUNITS2_XML;
     detail::UtSystem system(ut_read_xml(path.c_str()));
     if (!system) {
-      throw Error("cannot read the UDUNITS-2 unit database " + path +
-                  " (ut_read_xml status " + std::to_string(static_cast<int>(ut_get_status())) +
+      throw Error("cannot read the UDUNITS-2 unit database " + path + " (ut_read_xml status " +
+                  std::to_string(static_cast<int>(ut_get_status())) +
                   "); install libudunits2-data or set UDUNITS2_XML_PATH");
     }
     for (Dimension d : kDimensions) {
-      detail::UtUnit si(d == Dimension::dimensionless ? nullptr
-                                                      : ut_parse(system.get(), si_unit(d), UT_ASCII));
+      detail::UtUnit si(d == Dimension::dimensionless ? nullptr : ut_parse(system.get(), si_unit(d), UT_ASCII));
       if (d == Dimension::dimensionless) si.reset(ut_get_dimensionless_unit_one(system.get()));
       if (!si) throw Error(std::string("UDUNITS-2 cannot parse the SI unit ") + si_unit(d));
       si_[static_cast<std::size_t>(d)] = std::move(si);
@@ -283,14 +280,13 @@ double parse_quantity(const std::string& text, Dimension expected) {
     // UDUNITS-2's scanner leaks on some control characters, and no unit needs one.
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
       throw InputError("\"" + text + "\": the unit contains a control character (code " +
-                       std::to_string(static_cast<int>(static_cast<unsigned char>(c))) + "); " +
-                       expectation(expected));
+                       std::to_string(static_cast<int>(static_cast<unsigned char>(c))) + "); " + expectation(expected));
     }
   }
   if (unit_text.empty()) {
     if (expected == Dimension::dimensionless) return number;
-    throw InputError("\"" + text + "\" has no unit; " + expectation(expected) +
-                     ", or a plain JSON number in " + si_unit(expected));
+    throw InputError("\"" + text + "\" has no unit; " + expectation(expected) + ", or a plain JSON number in " +
+                     si_unit(expected));
   }
   const std::string number_text = trimmed.substr(0, number_length);
   double value = 0.0;
@@ -305,8 +301,7 @@ double parse_quantity(const std::string& text, Dimension expected) {
     }
   }
   if (!std::isfinite(value)) {
-    throw InputError("\"" + text + "\" is out of range after conversion to " +
-                     std::string(si_unit(expected)));
+    throw InputError("\"" + text + "\" is out of range after conversion to " + std::string(si_unit(expected)));
   }
   return value;
 }

@@ -20,8 +20,7 @@ double contact_force(double x, double v, double beta) {
 
 void VerletOptions::validate() const {
   if (steps_per_collision < 2) {
-    throw InputError("steps_per_collision = " + std::to_string(steps_per_collision) +
-                     " is out of range: must be >= 2");
+    throw InputError("steps_per_collision = " + std::to_string(steps_per_collision) + " is out of range: must be >= 2");
   }
   if (!(duration_estimate > 0.0 && std::isfinite(duration_estimate))) {
     throw InputError("duration_estimate = " + format_number(duration_estimate) +

@@ -29,10 +29,10 @@ inline std::string slurp(const std::string& path) {
 /// Runs `GRAINSCALE_CLI <args>` through the shell (args are passed verbatim; quote them).
 inline CliRun run_cli(const std::string& args, const std::string& env = "") {
   static int counter = 0;
-  const std::string base = std::string(P_tmpdir) + "/gs_cli_" + std::to_string(::getpid()) + "_" +
-                           std::to_string(counter++);
-  const std::string cmd = env + (env.empty() ? "" : " ") + "'" + GRAINSCALE_CLI + "' " + args + " >" +
-                          base + ".out 2>" + base + ".err </dev/null";
+  const std::string base =
+      std::string(P_tmpdir) + "/gs_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
+  const std::string cmd = env + (env.empty() ? "" : " ") + "'" + GRAINSCALE_CLI + "' " + args + " >" + base +
+                          ".out 2>" + base + ".err </dev/null";
   const int status = std::system(cmd.c_str());
   CliRun r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -9,8 +9,8 @@
 
 #include <catch2/catch.hpp>
 
-#define GRAINSCALE_SKIP(reason)                 \
-  do {                                          \
-    WARN("GRAINSCALE_SKIPPED: " << reason);     \
-    return;                                     \
+#define GRAINSCALE_SKIP(reason)             \
+  do {                                      \
+    WARN("GRAINSCALE_SKIPPED: " << reason); \
+    return;                                 \
   } while (false)

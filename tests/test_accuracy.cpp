@@ -33,7 +33,8 @@ Run run_cli(const std::string& args) {
 
 const nlohmann::json* point(const nlohmann::json& doc, const std::string& method, double setting) {
   for (const auto& p : doc["points"]) {
-    if (p["method"] == method && (p["setting_value"].is_null() || p["setting_value"].get<double>() == setting)) return &p;
+    if (p["method"] == method && (p["setting_value"].is_null() || p["setting_value"].get<double>() == setting))
+      return &p;
   }
   return nullptr;
 }

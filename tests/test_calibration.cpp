@@ -104,8 +104,8 @@ TEST_CASE("fit_damping: noisy data (sigma = 0.005, seed 1) recover A within 2 re
   for (bool weighted : {true, false}) {
     const DampingFitResult fit =
         fit_damping(kSteelSphere, kSteelSphere, measurements(s.speeds, s.eps, kNoise, 1, weighted));
-    INFO((weighted ? "weighted" : "unweighted") << ": A = " << fit.damping_s << " +- " << fit.damping_uncertainty_s
-                                                << ", chi2/dof = " << fit.reduced_chi2);
+    INFO((weighted ? "weighted" : "unweighted")
+         << ": A = " << fit.damping_s << " +- " << fit.damping_uncertainty_s << ", chi2/dof = " << fit.reduced_chi2);
     CHECK(fit.status == DampingFitStatus::converged);
     CHECK(fit.weighted == weighted);
     CHECK(std::abs(fit.damping_s - kTrueDamping) < 2.0 * fit.damping_uncertainty_s);
@@ -133,8 +133,8 @@ TEST_CASE("fit_damping: the reported sigma matches the scatter over 400 noise se
     std::vector<double> logs;
     double mean_sigma = 0.0;
     for (int seed = 1; seed <= n; ++seed) {
-      const DampingFitResult fit = fit_damping(kSteelSphere, kSteelSphere,
-                                               measurements(s.speeds, s.eps, kNoise, 1000 + seed, weighted));
+      const DampingFitResult fit =
+          fit_damping(kSteelSphere, kSteelSphere, measurements(s.speeds, s.eps, kNoise, 1000 + seed, weighted));
       REQUIRE(fit.status == DampingFitStatus::converged);
       const double z = std::abs(std::log(fit.damping_s / kTrueDamping)) / fit.log_damping_uncertainty;
       within1 += z < 1.0;
@@ -146,9 +146,9 @@ TEST_CASE("fit_damping: the reported sigma matches the scatter over 400 noise se
     double var = 0.0;
     for (double l : logs) var += (l - mean) * (l - mean) / (n - 1);
     const double f1 = within1 / double(n), f2 = within2 / double(n);
-    INFO((weighted ? "weighted" : "unweighted") << ": within 1 sigma " << f1 << ", within 2 sigma " << f2
-                                                << ", scatter of ln A " << std::sqrt(var) << ", mean sigma "
-                                                << mean_sigma << ", bias of ln A " << mean - std::log(kTrueDamping));
+    INFO((weighted ? "weighted" : "unweighted")
+         << ": within 1 sigma " << f1 << ", within 2 sigma " << f2 << ", scatter of ln A " << std::sqrt(var)
+         << ", mean sigma " << mean_sigma << ", bias of ln A " << mean - std::log(kTrueDamping));
     CHECK(f1 > 0.59);
     CHECK(f1 < 0.78);
     CHECK(f2 > 0.91);
@@ -181,7 +181,8 @@ TEST_CASE("fit_damping: explicit bounds are honoured and a bound below the optim
   DampingFitOptions options;
   options.min_damping_s = 1e-9;
   options.max_damping_s = 5e-7;
-  const DampingFitResult fit = fit_damping(kSteelSphere, kSteelSphere, measurements(s.speeds, s.eps, 0.0, 0, false), options);
+  const DampingFitResult fit =
+      fit_damping(kSteelSphere, kSteelSphere, measurements(s.speeds, s.eps, 0.0, 0, false), options);
   CHECK(fit.status == DampingFitStatus::at_upper_bound);
   CHECK(fit.damping_s == Approx(5e-7).epsilon(1e-6));
 }

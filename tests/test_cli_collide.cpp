@@ -8,8 +8,8 @@
 #include "cli_runner.hpp"
 #include "temp_dir.hpp"
 
-using grainscale::test::run_cli;
 using Catch::Matchers::Contains;
+using grainscale::test::run_cli;
 
 namespace {
 const std::string kSteel =
@@ -58,8 +58,7 @@ TEST_CASE("collide --beta: dimensionless mode, SI fields null, one criterion fla
 TEST_CASE("collide prints a readable table without --json") {
   const auto r = run_cli(kSteel);
   REQUIRE(r.exit_code == 0);
-  CHECK_THAT(r.out, Contains("restitution") && Contains("duration [s]") && Contains("overlap") &&
-                        Contains("force"));
+  CHECK_THAT(r.out, Contains("restitution") && Contains("duration [s]") && Contains("overlap") && Contains("force"));
 }
 
 TEST_CASE("collide --trajectory writes an SI CSV with units in the header") {
@@ -129,8 +128,8 @@ TEST_CASE("collide --json: an empty warnings list when the collision is inside t
 // The issue's examples (docs/limits.md); the thresholds are computed in tests/test_limits.cpp.
 TEST_CASE("collide warns about a 500 m/s steel impact: past the quasi-static limit") {
   // 500 m/s over sqrt(2.06e11 / 7700) = 5172 m/s is 0.097 > 0.01.
-  const auto r = run_cli(
-      "collide --youngs 20.6e10 --poisson 0.29 --density 7700 --damping 0 --radius 0.01 --speed 500 --json");
+  const auto r =
+      run_cli("collide --youngs 20.6e10 --poisson 0.29 --density 7700 --damping 0 --radius 0.01 --speed 500 --json");
   REQUIRE(r.exit_code == 0);
   const auto doc = nlohmann::json::parse(r.out);
   REQUIRE(doc["warnings"].size() == 1);
@@ -156,7 +155,8 @@ TEST_CASE("collide warns when A is comparable to the collision duration, for eit
 }
 
 TEST_CASE("collide --yield-strength: the paper's steel at 2 m/s is past first yield below 3.78 GPa") {
-  const std::string paper = "collide --youngs 20.6e10 --poisson 0.29 --density 7700 --damping 2e-5 --radius 0.1 --speed 2";
+  const std::string paper =
+      "collide --youngs 20.6e10 --poisson 0.29 --density 7700 --damping 2e-5 --radius 0.1 --speed 2";
   const auto warnings = [&](const std::string& extra) {
     const auto r = run_cli(paper + extra + " --json");
     REQUIRE(r.exit_code == 0);
@@ -212,7 +212,8 @@ TEST_CASE("collide --beta 1e8 and 1e10: both ends end, exit 0, on the slow manif
     CHECK(doc["results"][0]["solver"]["slow_manifold"] == true);
     // eps = V* beta^-5, V* = 10.0749642661478 (docs/collision.md)
     const double b = std::stod(beta);
-    CHECK(doc["results"][0]["restitution"].get<double>() == Approx(10.0749642661478 * std::pow(b, -5.0)).epsilon(1e-12));
+    CHECK(doc["results"][0]["restitution"].get<double>() ==
+          Approx(10.0749642661478 * std::pow(b, -5.0)).epsilon(1e-12));
   }
 }
 

@@ -41,8 +41,8 @@ const std::map<std::pair<double, std::string>, RefRow>& reference() {
       std::string cell;
       while (std::getline(ss, cell, ',')) f.push_back(cell);
       REQUIRE(f.size() >= 7);
-      t[{std::stod(f[0]), f[1]}] = {std::stod(f[2]), std::stod(f[3]), std::stod(f[4]),
-                                    std::stod(f[5]), std::stod(f[6])};
+      t[{std::stod(f[0]), f[1]}] = {std::stod(f[2]), std::stod(f[3]), std::stod(f[4]), std::stod(f[5]),
+                                    std::stod(f[6])};
     }
     return t;
   }();
@@ -317,9 +317,7 @@ double force_end_law(double beta) { return 1.25 * std::pow(1.5 / beta, 2.0 / 3.0
 // solver: the force end's location is ill-conditioned (docs/collision.md) and its u, from
 // which eps is taken, moves by that much within the window where the force is within rounding
 // of zero at beta = 1e5.
-double force_end_law_tolerance(double beta) {
-  return 4.0 * std::pow(beta, -5.0 / 3.0) * std::log(beta) + 2e-8;
-}
+double force_end_law_tolerance(double beta) { return 4.0 * std::pow(beta, -5.0 / 3.0) * std::log(beta) + 2e-8; }
 
 // A contact pair with the given beta: beta is proportional to the damping constant A (Eq. 7).
 ContactPair pair_with_beta(double beta, bool wall, double speed_m_s) {
@@ -399,7 +397,8 @@ TEST_CASE("slow manifold: the continuation agrees with integrating the creep (be
 }
 
 TEST_CASE("every method ends the moderate cases and agrees with the table (erk, erk_then_bdf, rk_table)") {
-  for (const IntegrationMethod m : {IntegrationMethod::erk, IntegrationMethod::erk_then_bdf, IntegrationMethod::rk_table}) {
+  for (const IntegrationMethod m :
+       {IntegrationMethod::erk, IntegrationMethod::erk_then_bdf, IntegrationMethod::rk_table}) {
     CollisionOptions o;
     o.method = m;
     CollisionSolver solver(o);
@@ -523,8 +522,8 @@ TEST_CASE("rk_table: the Fehlberg 13(7)8 table copied from SUNDIALS has its orde
   step(0.4, l1, e1);
   step(0.2, l2, e2);
   for (int n = 0; n < 4; ++n) {
-    INFO("lambda = " << lambda[n] << ": local error " << l1[n] << " -> " << l2[n] << ", estimate " << e1[n]
-                     << " -> " << e2[n]);
+    INFO("lambda = " << lambda[n] << ": local error " << l1[n] << " -> " << l2[n] << ", estimate " << e1[n] << " -> "
+                     << e2[n]);
     CHECK(l1[n] / l2[n] > std::pow(2.0, 8.5));
     CHECK(e1[n] / e2[n] > std::pow(2.0, 7.5));
     CHECK(e1[n] / e2[n] < std::pow(2.0, 8.5));

@@ -119,15 +119,13 @@ TEST_CASE("inputs whose derived scales leave double range are InputErrors naming
   CHECK_THROWS_WITH(Body::sphere(dense, 1e10), Contains("radius = 1e+10 m") && Contains("mass = inf"));
   // The fuzzer's case: rho 2.5e307, radii 1e-41 and 1e36, speed 1.16e308.
   ElasticMaterial m{2e4, 0.38, 2.5218417744605279e307, 4e-135};
-  CHECK_THROWS_AS(collision_scales(make_contact(Body::sphere(m, 1e-41), Body::sphere(m, 1e36)),
-                                   1.1632977336969804e308),
+  CHECK_THROWS_AS(collision_scales(make_contact(Body::sphere(m, 1e-41), Body::sphere(m, 1e36)), 1.1632977336969804e308),
                   InputError);
   const ContactPair pair = make_contact(Body::sphere(steel(), 0.1), Body::sphere(steel(), 0.1));
   CHECK_THROWS_WITH(collision_scales(pair, 1e300), Contains("speed = 1e+300 m/s") && Contains("force scale"));
   ElasticMaterial soft = steel();
   soft.youngs_modulus_pa = std::numeric_limits<double>::denorm_min();
-  CHECK_THROWS_WITH(make_contact(Body::sphere(soft, 0.1), Body::sphere(soft, 0.1)),
-                    Contains("effective modulus"));
+  CHECK_THROWS_WITH(make_contact(Body::sphere(soft, 0.1), Body::sphere(soft, 0.1)), Contains("effective modulus"));
   // The design range (radii 1 um to 10 m, speeds 1e-6 to 1e3 m/s) is untouched.
   CHECK(std::isfinite(collision_scales(make_contact(Body::sphere(steel(), 1e-6), Body::wall(steel())), 1e3).beta));
 }

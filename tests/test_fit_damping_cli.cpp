@@ -224,8 +224,9 @@ TEST_CASE("fit-damping --save refuses to store a fit stuck at a search bound (ex
   TempDir dir;
   const std::string db = dir.file("user.db");
   dir.write("elastic.csv", "impact_speed_m_s,restitution\n0.5,1\n1.0,1\n");
-  const Run r = run(dir, "fit-damping --db " + q(db) + " --radius 0.01 --data elastic.csv --material steel "
-                         "--save-as 'elastic steel' --json");
+  const Run r = run(dir, "fit-damping --db " + q(db) +
+                             " --radius 0.01 --data elastic.csv --material steel "
+                             "--save-as 'elastic steel' --json");
   CHECK(r.exit_code == 1);
   CHECK(mentions(r, {"not saved", "at_lower_bound"}));
   CHECK(json::parse(r.out).at("status") == "at_lower_bound");
@@ -246,7 +247,8 @@ TEST_CASE("the example of docs/calibration.md: examples/calibration/steel_drops.
   CHECK(doc.at("dof") == 11);
   CHECK(doc.at("points").size() == 12);
   // The data were made with A = 1e-6 s.
-  CHECK(std::abs(doc.at("damping_s").get<double>() - kTrueDamping) < 2.0 * doc.at("damping_uncertainty_s").get<double>());
+  CHECK(std::abs(doc.at("damping_s").get<double>() - kTrueDamping) <
+        2.0 * doc.at("damping_uncertainty_s").get<double>());
   const Run table = run(dir, "fit-damping --data " + q(data) + " --material steel --radius 0.01");
   REQUIRE(table.exit_code == 0);
   CHECK(table.out.find("A = 1.0178307e-06 s +- 1.86e-08 s") != std::string::npos);

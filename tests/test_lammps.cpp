@@ -56,8 +56,8 @@ TEST_CASE("LAMMPS head-on collisions reproduce the CollisionSolver restitution t
     for (EndCriterion crit : {EndCriterion::overlap, EndCriterion::force}) {
       for (bool wall : {false, true}) {
         const std::string name = std::string(c.name) + "_" + to_string(crit) + (wall ? "_wall" : "_pair");
-        const auto lmp = test::lammps_collision(c.material, c.radius_m, c.speed_m_s, crit, wall,
-                                                kStepsPerCollision, name);
+        const auto lmp =
+            test::lammps_collision(c.material, c.radius_m, c.speed_m_s, crit, wall, kStepsPerCollision, name);
         const double expected = solver_restitution(c.material, c.radius_m, c.speed_m_s, crit, wall);
         INFO(name << ": LAMMPS " << lmp.restitution << ", solver " << expected << ", dt = " << lmp.timestep_s
                   << " s (collision " << lmp.collision_s << " s)");
@@ -72,7 +72,8 @@ TEST_CASE("LAMMPS head-on collisions reproduce the CollisionSolver restitution t
 // modulus E/(2(1-nu)) instead of E/(2(1-nu^2)); the exporter passes E/(1+nu) to compensate where
 // wall_modulus_rule() says the version needs it. The version is read from `lmp -h`; if this test
 // fails, the installed LAMMPS behaves otherwise than its version's rule (docs/simulate.md).
-TEST_CASE("installed LAMMPS: its version's wall rule compensates the defect it measurably has", "[lammps][label:lammps]") {
+TEST_CASE("installed LAMMPS: its version's wall rule compensates the defect it measurably has",
+          "[lammps][label:lammps]") {
   REQUIRE(!find_executable("lmp").empty());
   const LammpsVersion local = detect_lammps_version(find_executable("lmp"));
   INFO("local LAMMPS: " << local.text << " (release " << local.release << ")");
@@ -86,15 +87,14 @@ TEST_CASE("installed LAMMPS: its version's wall rule compensates the defect it m
   compensated << "hertz/material " << m.youngs_modulus_pa / (1 + nu) << ' ';
   raw << "hertz/material " << m.youngs_modulus_pa << ' ';
   const std::string wall_line = "wall/gran granular ";
-  const auto uncompensated = test::lammps_collision(m, 0.01, 1.0, EndCriterion::overlap, true, 20000,
-                                                    "wall_defect", wall_line + compensated.str(), wall_line + raw.str());
+  const auto uncompensated = test::lammps_collision(m, 0.01, 1.0, EndCriterion::overlap, true, 20000, "wall_defect",
+                                                    wall_line + compensated.str(), wall_line + raw.str());
   const double correct = solver_restitution(m, 0.01, 1.0, EndCriterion::overlap, true);
   // The defect E_eff = E/(2(1-nu)) is a wall of modulus Y (1+nu)/(1-nu) in the correct law; the
   // deck's eta_n0 still carries the correct E_eff, so the realised A is A E_correct/E_defect = A/(1+nu).
   const double defect =
       solver_restitution(m, 0.01, 1.0, EndCriterion::overlap, true, (1 + nu) / (1 - nu), 1 / (1 + nu));
-  INFO("uncompensated LAMMPS " << uncompensated.restitution << ", defect law " << defect << ", correct "
-                               << correct);
+  INFO("uncompensated LAMMPS " << uncompensated.restitution << ", defect law " << defect << ", correct " << correct);
   CHECK(correct == Approx(0.2097).margin(1e-4));
   CHECK(defect == Approx(0.2648).margin(1e-4));
   // 2e-5: twice the dt error of this step size (measured 1e-5 at 20000 steps per collision).
@@ -125,7 +125,7 @@ TEST_CASE("LAMMPS: spheres in a fluid reach the Stokes terminal speed", "[lammps
     s.effects = {Effect::gravity, Effect::hertz, Effect::stokes_drag};
     if (buoyancy) s.effects.insert(Effect::buoyancy);
     s.material = {6.3e10, 0.23, 2500, 0, 0, 0, 0};  // glass
-    s.fluid = {0.1, 1260};                         // a glycerol-water mixture: mu = 0.1 Pa s
+    s.fluid = {0.1, 1260};                          // a glycerol-water mixture: mu = 0.1 Pa s
     s.gravity_m_s2 = {0.0, -9.81};
     s.periodic_x = false;
     s.base = BaseKind::none;  // nothing below: free settling

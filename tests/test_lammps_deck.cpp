@@ -66,7 +66,7 @@ double deck_gravity(const std::string& deck) {
 }  // namespace
 
 TEST_CASE("each effect's LAMMPS lines appear only when the effect is listed", "[lammps][deck]") {
-  const Effect optional[] = {Effect::gravity,      Effect::viscoelastic, Effect::coulomb_friction,
+  const Effect optional[] = {Effect::gravity,          Effect::viscoelastic, Effect::coulomb_friction,
                              Effect::rolling_friction, Effect::cohesion_jkr, Effect::stokes_drag,
                              Effect::buoyancy};
   // Every subset of the 7 optional effects, on top of the required hertz: all 8 effects.
@@ -370,10 +370,10 @@ TEST_CASE("lammps_setup maps a scene's /simulation block onto the LAMMPS layer",
   const RunOptions& o = setup.run;
   CHECK(o.duration_s == 2.0);
   CHECK(o.steady_from_s == 1.0);
-  CHECK(o.block_s == Approx(1.0 / 40).epsilon(1e-15));  // default: the window / 40
+  CHECK(o.block_s == Approx(1.0 / 40).epsilon(1e-15));     // default: the window / 40
   CHECK(o.sample_s == Approx(1.0 / 1000).epsilon(1e-15));  // default: block / 25
-  CHECK(o.profile_bin_m == Approx(0.1).epsilon(1e-15));  // default: the diameter
-  CHECK(o.profile_top_m == 1.0);  // default: box_height
+  CHECK(o.profile_bin_m == Approx(0.1).epsilon(1e-15));    // default: the diameter
+  CHECK(o.profile_top_m == 1.0);                           // default: box_height
   CHECK(o.size_classes == 16);
   CHECK(o.radius_binning == RadiusBinning::snap);
   CHECK(o.criterion == EndCriterion::force);
@@ -472,11 +472,12 @@ TEST_CASE("buoyancy is the reduced gravity (1 - rho_f/rho_p) g along the same di
   CHECK(std::stod(w[3]) == Approx(-std::cos(0.2618)).epsilon(1e-14));
   // Out of range: named field, value and range.
   s.fluid.density_kg_m3 = 2500;
-  CHECK_THROWS_WITH(make_deck(s, short_run()), Catch::Contains("fluid.density = 2500") &&
-                                                   Catch::Contains("(0, particle density = 2000 kg/m^3)"));
+  CHECK_THROWS_WITH(make_deck(s, short_run()),
+                    Catch::Contains("fluid.density = 2500") && Catch::Contains("(0, particle density = 2000 kg/m^3)"));
   GranularSystem drag = incline({Effect::hertz, Effect::stokes_drag});
   drag.fluid.viscosity_pa_s = 0.0;
-  CHECK_THROWS_WITH(make_deck(drag, short_run()), Catch::Contains("fluid.viscosity = 0") && Catch::Contains("> 0 Pa s"));
+  CHECK_THROWS_WITH(make_deck(drag, short_run()),
+                    Catch::Contains("fluid.viscosity = 0") && Catch::Contains("> 0 Pa s"));
 }
 
 TEST_CASE("the timestep resolves the drag relaxation time m/gamma when it is shorter than a collision",
@@ -495,8 +496,8 @@ TEST_CASE("the timestep resolves the drag relaxation time m/gamma when it is sho
 }
 
 TEST_CASE("scaled runs take mu and rho_f from the similarity engine", "[lammps][deck][fluid]") {
-  const GranularSystem s = incline({Effect::gravity, Effect::hertz, Effect::viscoelastic, Effect::stokes_drag,
-                                    Effect::buoyancy});
+  const GranularSystem s =
+      incline({Effect::gravity, Effect::hertz, Effect::viscoelastic, Effect::stokes_drag, Effect::buoyancy});
   for (double alpha : {1.0 / 16, 16.0}) {
     const ScaleVariables v = simulation_scale_variables(s, alpha);
     const GranularSystem c = scale_system(s, v, Scaling::correct);
@@ -549,7 +550,8 @@ TEST_CASE("LAMMPS versions parse from lmp -h banners, release names and dates, b
   for (const char* bad : {"", "2023", "Sept 2021", "29 Sep 21", "32Sep2021", "20221306", "latest"}) {
     INFO(bad);
     CHECK_THROWS_WITH(parse_lammps_version(bad, "--lammps-version"),
-                      Catch::Contains("--lammps-version = \"" + std::string(bad) + "\"") && Catch::Contains("29Sep2021"));
+                      Catch::Contains("--lammps-version = \"" + std::string(bad) + "\"") &&
+                          Catch::Contains("29Sep2021"));
   }
 }
 
@@ -637,7 +639,8 @@ TEST_CASE("the self-check deck copies the production deck's contact lines and ch
   }
 }
 
-TEST_CASE("with cohesion_jkr the self-check turns jkr into hertz/material, the rest verbatim", "[lammps][deck][selfcheck]") {
+TEST_CASE("with cohesion_jkr the self-check turns jkr into hertz/material, the rest verbatim",
+          "[lammps][deck][selfcheck]") {
   GranularSystem s = incline({Effect::hertz, Effect::viscoelastic, Effect::cohesion_jkr});
   s.base = BaseKind::flat_wall;
   s.radius_spread = 0.0;

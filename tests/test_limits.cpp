@@ -74,8 +74,9 @@ TEST_CASE("first-yield speed: p0(v_y) = 1.60 Y, and the closed forms for equal s
   const ContactPair w = make_contact(ball, Body::wall(steel()));
   const double Y = 1e9;
   const double v_wall = yield_onset_speed_m_s(w.effective_modulus_pa, w.effective_radius_m, w.effective_mass_kg, Y);
-  CHECK(v_wall == Approx(std::sqrt(std::pow(kPi, 4) * std::pow(1.6 * Y, 5) / (40 * 7700 * std::pow(w.effective_modulus_pa, 4))))
-                      .epsilon(1e-12));
+  CHECK(v_wall ==
+        Approx(std::sqrt(std::pow(kPi, 4) * std::pow(1.6 * Y, 5) / (40 * 7700 * std::pow(w.effective_modulus_pa, 4))))
+            .epsilon(1e-12));
   CHECK(7700 * v_wall * v_wall / Y == Approx(26.0 * std::pow(Y / w.effective_modulus_pa, 4)).epsilon(0.02));
   // v_y scales as Y^(5/2).
   CHECK(yield_onset_speed_m_s(E, R, m, 4e9) / v_y == Approx(32.0).epsilon(1e-12));
@@ -186,7 +187,8 @@ TEST_CASE("Mindlin stiffness ratio and the bar sound speed") {
 TEST_CASE("out-of-range arguments are InputErrors naming the argument, the value and the range") {
   CHECK_THROWS_WITH(hertz_max_pressure_pa(-1, 0.05, 16, 2), Contains("effective_modulus = -1 Pa") && Contains("> 0"));
   CHECK_THROWS_WITH(hertz_max_pressure_pa(1e11, 0.05, 16, 0), Contains("impact_speed = 0 m/s"));
-  CHECK_THROWS_WITH(yield_onset_speed_m_s(1e11, 0.05, 16, 1e9, 0.5), Contains("pressure_ratio = 0.5") && Contains("[1, 3]"));
+  CHECK_THROWS_WITH(yield_onset_speed_m_s(1e11, 0.05, 16, 1e9, 0.5),
+                    Contains("pressure_ratio = 0.5") && Contains("[1, 3]"));
   CHECK_THROWS_WITH(yield_onset_speed_m_s(1e11, 0.05, 16, std::nan("")), Contains("yield_strength = nan"));
   CHECK_THROWS_WITH(jkr_pull_off_force_n(0, 1e-5), Contains("work_of_adhesion = 0"));
   CHECK_THROWS_WITH(stokes_terminal_speed_m_s(2500, 1000, 0, 1e-4, 9.81), Contains("fluid_viscosity = 0 Pa s"));

@@ -47,17 +47,24 @@ Worst check_criterion(EndCriterion c) {
       const MasterCurvePoint m = master_curve(beta, c);
       const double e_eps = rel(m.restitution, ref.restitution);
       const double e_dur = rel(m.duration, ref.duration);
-      if (e_eps > w.restitution) { w.restitution = e_eps; w.beta_restitution = beta; }
-      if (e_dur > w.duration) { w.duration = e_dur; w.beta_duration = beta; }
+      if (e_eps > w.restitution) {
+        w.restitution = e_eps;
+        w.beta_restitution = beta;
+      }
+      if (e_dur > w.duration) {
+        w.duration = e_dur;
+        w.beta_duration = beta;
+      }
       w.overlap = std::max(w.overlap, rel(m.max_overlap, ref.max_overlap));
       if (beta > 0) w.dissipated = std::max(w.dissipated, rel(m.dissipated_fraction, ref.dissipated_fraction));
       // The fast path is the same interpolant, summed by Clenshaw instead of doubling formulas.
       REQUIRE(rel(master_curve_restitution(beta, c), m.restitution) < 1e-13);
     }
   }
-  std::printf("master curve %s: max relative error restitution %.2e (beta %.4g), dissipated fraction %.2e, "
-              "duration %.2e (beta %.4g), max overlap %.2e\n",
-              to_string(c), w.restitution, w.beta_restitution, w.dissipated, w.duration, w.beta_duration, w.overlap);
+  std::printf(
+      "master curve %s: max relative error restitution %.2e (beta %.4g), dissipated fraction %.2e, "
+      "duration %.2e (beta %.4g), max overlap %.2e\n",
+      to_string(c), w.restitution, w.beta_restitution, w.dissipated, w.duration, w.beta_duration, w.overlap);
   return w;
 }
 
@@ -126,8 +133,10 @@ TEST_CASE("master curve agrees with the independent high-precision table") {
     worst_overlap = std::max(worst_overlap, rel(m.max_overlap, std::stod(f[5])));
     ++rows;
   }
-  std::printf("master curve vs high-precision table (%d rows): max relative error restitution %.2e, dissipated "
-              "fraction %.2e, duration %.2e, max overlap %.2e\n", rows, worst_eps, worst_diss, worst_dur, worst_overlap);
+  std::printf(
+      "master curve vs high-precision table (%d rows): max relative error restitution %.2e, dissipated "
+      "fraction %.2e, duration %.2e, max overlap %.2e\n",
+      rows, worst_eps, worst_diss, worst_dur, worst_overlap);
   CHECK(rows > 10);
   CHECK(worst_eps < kMasterCurveRelativeErrorBound);
   CHECK(worst_diss < kMasterCurveRelativeErrorBound);

@@ -55,12 +55,13 @@ TEST_CASE("alpha free in bounds with hertz and gravity: alpha = K_candidate / K_
 }
 
 TEST_CASE("centrifuge: the original material meets K at n = 1/alpha and then mismatches A by ln(20)") {
-  const Scene scene = load_scene(std::string(GRAINSCALE_EXAMPLES_DIR) + "/steel_centrifuge.json",
-                                 shipped_material_resolver());
+  const Scene scene =
+      load_scene(std::string(GRAINSCALE_EXAMPLES_DIR) + "/steel_centrifuge.json", shipped_material_resolver());
   const MaterialDatabase db;
   const MatchResult r = match_materials(scene, db);
   REQUIRE(r.free_variables == std::vector<std::string>{"centrifuge_factor"});
-  auto it = std::find_if(r.candidates.begin(), r.candidates.end(), [](const CandidateMatch& c) { return c.is_original; });
+  auto it =
+      std::find_if(r.candidates.begin(), r.candidates.end(), [](const CandidateMatch& c) { return c.is_original; });
   REQUIRE(it != r.candidates.end());
   // K' = alpha n K; stage 1 meets it exactly at n = 1/alpha = 20 (1e-9: the optimiser's xtol).
   CHECK(it->scale.centrifuge_factor == Approx(20.0).epsilon(1e-9));

@@ -59,12 +59,15 @@ TEST_CASE("every shipped row is valid, sourced and plausible for its category") 
   REQUIRE(all.size() == 76);
   // Plausibility ranges per category, from the table in materials_db/README.md ("Each category was
   // checked against a plausible range"). {Y min, Y max, rho min, rho max}; 0 = no bound.
-  const std::map<std::string, std::array<double, 4>> ranges{
-      {"metal", {1e10, 7e11, 1500, 20000}},   {"polymer", {1e8, 2e10, 800, 2500}},
-      {"elastomer", {1e5, 1e8, 800, 2000}},   {"glass", {4e10, 6e11, 0, 0}},
-      {"ceramic", {4e10, 6e11, 0, 0}},        {"mineral", {1e10, 1.5e11, 2000, 3500}},
-      {"wood", {5e9, 2e10, 300, 1000}},       {"ice", {5e9, 1.2e10, 900, 940}},
-      {"other", {0, 0, 0, 0}}};
+  const std::map<std::string, std::array<double, 4>> ranges{{"metal", {1e10, 7e11, 1500, 20000}},
+                                                            {"polymer", {1e8, 2e10, 800, 2500}},
+                                                            {"elastomer", {1e5, 1e8, 800, 2000}},
+                                                            {"glass", {4e10, 6e11, 0, 0}},
+                                                            {"ceramic", {4e10, 6e11, 0, 0}},
+                                                            {"mineral", {1e10, 1.5e11, 2000, 3500}},
+                                                            {"wood", {5e9, 2e10, 300, 1000}},
+                                                            {"ice", {5e9, 1.2e10, 900, 940}},
+                                                            {"other", {0, 0, 0, 0}}};
   std::set<std::string> names;
   int unknown_poisson = 0;
   for (const auto& m : all) {
@@ -222,8 +225,8 @@ TEST_CASE("user database: add, find with origin user, WAL mode, schema version")
 TEST_CASE("user database: duplicates are refused, ignoring case, against shipped and user rows") {
   TempDir dir;
   MaterialDatabase db = user_db(dir.file("user.db"));
-  CHECK_THROWS_WITH(db.add(sample("Steel")), Catch::Contains("duplicate name 'Steel'") &&
-                                                 Catch::Contains("shipped material 'steel'"));
+  CHECK_THROWS_WITH(db.add(sample("Steel")),
+                    Catch::Contains("duplicate name 'Steel'") && Catch::Contains("shipped material 'steel'"));
   Material alias_clash = sample("fresh");
   alias_clash.aliases = {"SS304"};
   CHECK_THROWS_WITH(db.add(alias_clash), Catch::Contains("duplicate alias 'SS304'"));
@@ -299,18 +302,20 @@ TEST_CASE("import is all-or-nothing and names the row and the field") {
   CHECK_THROWS_WITH(db.import_file(not_number), Catch::Contains("youngs_modulus_pa = '1e11x'"));
   const std::string unknown_col = dir.write("col.csv", "name,colour\nx,red\n");
   CHECK_THROWS_WITH(db.import_file(unknown_col), Catch::Contains("unknown column 'colour'"));
-  const std::string json_bad = dir.write(
-      "bad.json",
-      R"({"materials": [{"name": "j1", "category": "metal", "youngs_modulus_pa": 1e11, "density_kg_m3": 7000,
+  const std::string json_bad =
+      dir.write("bad.json",
+                R"({"materials": [{"name": "j1", "category": "metal", "youngs_modulus_pa": 1e11, "density_kg_m3": 7000,
           "source": "s"}, {"name": "j2", "category": "metal", "youngs_modulus_pa": 1e11, "density_kg_m3": -1,
           "source": "s"}]})");
-  CHECK_THROWS_WITH(db.import_file(json_bad), Catch::Contains("row 2 (/materials/1)") && Catch::Contains("density_kg_m3"));
+  CHECK_THROWS_WITH(db.import_file(json_bad),
+                    Catch::Contains("row 2 (/materials/1)") && Catch::Contains("density_kg_m3"));
   const std::string json_key = dir.write("key.json", R"([{"name": "j", "colour": "red"}])");
   CHECK_THROWS_WITH(db.import_file(json_key), Catch::Contains("unknown key 'colour'") && Catch::Contains("/0/colour"));
   CHECK(user_count(db) == 0);
 
-  const std::string good = dir.write("good.csv", header + "first,metal,1e11,0.3,7000,\"sheet, p. 3\"\n"
-                                                          "second,wood,1e10,,700,sheet\n");
+  const std::string good = dir.write("good.csv", header +
+                                                     "first,metal,1e11,0.3,7000,\"sheet, p. 3\"\n"
+                                                     "second,wood,1e10,,700,sheet\n");
   CHECK(db.import_file(good) == 2);
   CHECK(db.get("first").source == "sheet, p. 3");
   CHECK_FALSE(db.get("second").poisson_ratio);
@@ -351,7 +356,8 @@ TEST_CASE("CSV and JSON export read back to the same rows (RFC 4180 quoting)") {
   same(from_json[0]);
   // CRLF line ends and a doubled quote, as RFC 4180 writes them.
   const auto crlf = parse_materials_csv(
-      "name,category,youngs_modulus_pa,density_kg_m3,source\r\n\"a \"\"b\"\"\",metal,1e11,7000,\"s, t\"\r\n", "crlf.csv");
+      "name,category,youngs_modulus_pa,density_kg_m3,source\r\n\"a \"\"b\"\"\",metal,1e11,7000,\"s, t\"\r\n",
+      "crlf.csv");
   REQUIRE(crlf.size() == 1);
   CHECK(crlf[0].name == "a \"b\"");
   CHECK(crlf[0].source == "s, t");
@@ -475,7 +481,8 @@ TEST_CASE("imports reject text that is not UTF-8 and JSON numbers that overflow,
   const std::string latin1 = "name,category,youngs_modulus_pa,density_kg_m3,source\nPMMA,polymer,3e9,1190,P\xf6schel\n";
   CHECK_THROWS_AS(parse_materials_csv(latin1, "f.csv"), InputError);
   CHECK_THROWS_WITH(parse_materials_csv(latin1, "f.csv"),
-                    Catch::Contains("f.csv row 1") && Catch::Contains("source is not valid UTF-8 (byte 0xF6 at offset 1)"));
+                    Catch::Contains("f.csv row 1") &&
+                        Catch::Contains("source is not valid UTF-8 (byte 0xF6 at offset 1)"));
   Material m = sample("ok");
   m.notes = "\xed\xa0\x80";  // an encoded UTF-16 surrogate: not UTF-8 either
   CHECK_THROWS_WITH(m.validate(), Catch::Contains("notes is not valid UTF-8"));
@@ -485,5 +492,6 @@ TEST_CASE("imports reject text that is not UTF-8 and JSON numbers that overflow,
   const std::string overflow =
       R"([{"name":"x","category":"polymer","youngs_modulus_pa":9e999,"density_kg_m3":1190,"source":"s"}])";
   CHECK_THROWS_AS(parse_materials_json(overflow, "f.json"), InputError);
-  CHECK_THROWS_WITH(parse_materials_json(overflow, "f.json"), Catch::Contains("f.json: not valid JSON: number overflow"));
+  CHECK_THROWS_WITH(parse_materials_json(overflow, "f.json"),
+                    Catch::Contains("f.json: not valid JSON: number overflow"));
 }

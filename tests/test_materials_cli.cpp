@@ -130,10 +130,12 @@ TEST_CASE("materials import of a file with one invalid row imports nothing and n
   CHECK(r.err.find("density_kg_m3 = -7000 kg/m^3 is out of range: must be a finite number > 0") != std::string::npos);
   CHECK(user_rows(dir, db) == 0);
   // Export -> import round trip through CSV and JSON.
-  dir.write("good.csv", "name,category,youngs_modulus_pa,density_kg_m3,source\none,metal,1e11,7000,s\ntwo,wood,1e10,600,s\n");
+  dir.write("good.csv",
+            "name,category,youngs_modulus_pa,density_kg_m3,source\none,metal,1e11,7000,s\ntwo,wood,1e10,600,s\n");
   REQUIRE(run_in(dir, "materials --db " + q(db) + " import good.csv").exit_code == 0);
   CHECK(user_rows(dir, db) == 2);
-  REQUIRE(run_in(dir, "materials --db " + q(db) + " export --origin user --format json --output out.json").exit_code == 0);
+  REQUIRE(run_in(dir, "materials --db " + q(db) + " export --origin user --format json --output out.json").exit_code ==
+          0);
   REQUIRE(run_in(dir, "materials --db " + q(db) + " export --origin user --output out.csv").exit_code == 0);
   REQUIRE(run_in(dir, "materials --db other.db import out.json").exit_code == 0);
   CHECK(user_rows(dir, dir.file("other.db")) == 2);
@@ -153,14 +155,16 @@ TEST_CASE("materials add stores hostile names literally and refuses duplicates")
   CHECK(json::parse(show.out).at("origin") == "user");
   const Run list = run_in(dir, "materials list --json --db " + db);
   CHECK(json::parse(list.out).at("count") == 77);
-  const Run dup = run_in(dir, "materials add --db " + db + " --name " + q("robert'); drop table materials;--") + kAddArgs);
+  const Run dup =
+      run_in(dir, "materials add --db " + db + " --name " + q("robert'); drop table materials;--") + kAddArgs);
   CHECK(dup.exit_code == 2);
   CHECK(dup.err.find("duplicate name") != std::string::npos);
   const Run shipped_dup = run_in(dir, "materials add --db " + db + " --name Plexiglass" + kAddArgs);
   CHECK(shipped_dup.exit_code == 2);
   CHECK(shipped_dup.err.find("already used by the shipped material 'plexiglass'") != std::string::npos);
-  const Run bad = run_in(dir, "materials add --db " + db + " --name x --category polymer --youngs 1e9 --poisson 0.5 "
-                              "--density 1000 --source s");
+  const Run bad = run_in(dir, "materials add --db " + db +
+                                  " --name x --category polymer --youngs 1e9 --poisson 0.5 "
+                                  "--density 1000 --source s");
   CHECK(bad.exit_code == 2);
   CHECK(bad.err.find("--poisson = 0.5 is out of range: must lie in (-1, 0.5)") != std::string::npos);
 }
@@ -235,7 +239,8 @@ TEST_CASE("a read-only user database: writes fail with exit 1, the shipped data 
   if (::geteuid() == 0) {
     // root ignores file permissions: run the CLI as 'nobody', who can read but not write here.
     std::filesystem::permissions(dir.path(), std::filesystem::perms::owner_all | std::filesystem::perms::group_read |
-                                                 std::filesystem::perms::group_exec | std::filesystem::perms::others_read |
+                                                 std::filesystem::perms::group_exec |
+                                                 std::filesystem::perms::others_read |
                                                  std::filesystem::perms::others_exec);
     prefix = "setpriv --reuid=65534 --regid=65534 --clear-groups";
   }
@@ -252,10 +257,9 @@ TEST_CASE("a read-only user database: writes fail with exit 1, the shipped data 
 TEST_CASE("two processes adding 50 materials each to one user database lose no row") {
   TempDir dir;
   const std::string db = q(dir.file("user.db"));
-  const std::string script =
-      "cd " + q(dir.path().string()) + " && for p in a b; do ( for i in $(seq 1 50); do " + q(GRAINSCALE_CLI) +
-      " materials --db " + db + " add --name \"concurrent $p $i\"" + kAddArgs +
-      " >/dev/null 2>>errors.txt || echo \"$p $i\" >>failed.txt; done ) & done; wait";
+  const std::string script = "cd " + q(dir.path().string()) + " && for p in a b; do ( for i in $(seq 1 50); do " +
+                             q(GRAINSCALE_CLI) + " materials --db " + db + " add --name \"concurrent $p $i\"" +
+                             kAddArgs + " >/dev/null 2>>errors.txt || echo \"$p $i\" >>failed.txt; done ) & done; wait";
   REQUIRE(std::system(script.c_str()) == 0);
   INFO(slurp(dir.file("errors.txt")));
   CHECK(slurp(dir.file("failed.txt")).empty());
@@ -266,19 +270,23 @@ TEST_CASE("collide --material steel equals the explicit flags") {
   TempDir dir;
   const Run by_name = run_in(dir, "collide --material steel --radius 0.1 --speed 1 --damping 2e-5 --json");
   const Run by_flags =
-      run_in(dir, "collide --youngs 2.06e11 --poisson 0.29 --density 7700 --damping 2e-5 --radius 0.1 --speed 1 --json");
+      run_in(dir,
+             "collide --youngs 2.06e11 --poisson 0.29 --density 7700 --damping 2e-5 --radius 0.1 --speed 1 --json");
   REQUIRE(by_name.exit_code == 0);
   REQUIRE(by_flags.exit_code == 0);
   CHECK(by_name.out == by_flags.out);
   // Explicit flags override the material; body 2 from --material2.
-  const Run override_y = run_in(dir, "collide --material steel --youngs 1e11 --radius 0.1 --speed 1 --damping 0 --json");
+  const Run override_y =
+      run_in(dir, "collide --material steel --youngs 1e11 --radius 0.1 --speed 1 --damping 0 --json");
   const Run explicit_y =
       run_in(dir, "collide --youngs 1e11 --poisson 0.29 --density 7700 --damping 0 --radius 0.1 --speed 1 --json");
   CHECK(override_y.out == explicit_y.out);
-  const Run pair = run_in(dir, "collide --material steel --material2 plexiglass --radius 0.1 --speed 1 --damping 2e-5 --json");
-  const Run pair_flags = run_in(dir, "collide --youngs 2.06e11 --poisson 0.29 --density 7700 --youngs2 3.2e9 "
-                                     "--poisson2 0.35 --density2 1200 --radius 0.1 --speed 1 --damping 2e-5 --json "
-                                     "--yield-strength2 6.35e7");  // plexiglass's, materials_db/yield_strength.csv
+  const Run pair =
+      run_in(dir, "collide --material steel --material2 plexiglass --radius 0.1 --speed 1 --damping 2e-5 --json");
+  const Run pair_flags = run_in(dir,
+                                "collide --youngs 2.06e11 --poisson 0.29 --density 7700 --youngs2 3.2e9 "
+                                "--poisson2 0.35 --density2 1200 --radius 0.1 --speed 1 --damping 2e-5 --json "
+                                "--yield-strength2 6.35e7");  // plexiglass's, materials_db/yield_strength.csv
   CHECK(pair.out == pair_flags.out);
   // The shipped steel has no A: without --damping the existing error applies.
   const Run no_damping = run_in(dir, "collide --material steel --radius 0.1 --speed 1");
@@ -321,7 +329,8 @@ TEST_CASE("a user row whose Young's modulus another tool wrote as text fails eve
   // SQLite keeps 'abc' as TEXT in a REAL column, and the CHECK (youngs_modulus_pa > 0) holds for text.
   const std::string path =
       user_db_with_one_row(dir, "text.db", "UPDATE materials SET youngs_modulus_pa = 'abc' WHERE name = 'x'");
-  const std::string expected = "user database '" + path + "' row id 1 ('x'): youngs_modulus_pa = 'abc' is text, not a number";
+  const std::string expected =
+      "user database '" + path + "' row id 1 ('x'): youngs_modulus_pa = 'abc' is text, not a number";
   for (const std::string& verb : {"materials --db " + q(path) + " list --json", "materials --db " + q(path) + " show x",
                                   "materials --db " + q(path) + " export", "plan --db " + q(path),
                                   "collide --db " + q(path) + " --material x --radius 0.01 --speed 1"}) {
@@ -337,7 +346,8 @@ TEST_CASE("an inf row written by another tool: plan and export refuse it naming 
   TempDir dir;
   const std::string path =
       user_db_with_one_row(dir, "inf.db", "UPDATE materials SET youngs_modulus_pa = 1e999 WHERE name = 'x'");
-  const std::string expected = "user database '" + path + "' row id 1 ('x'): youngs_modulus_pa = inf Pa is out of range";
+  const std::string expected =
+      "user database '" + path + "' row id 1 ('x'): youngs_modulus_pa = inf Pa is out of range";
   const Run plan = run_in(dir, "plan --db " + q(path));
   CHECK(plan.exit_code == 1);
   CHECK(plan.err.find(expected) != std::string::npos);
@@ -349,14 +359,18 @@ TEST_CASE("an inf row written by another tool: plan and export refuse it naming 
   // Once the row is fixed, what export writes, import takes (CSV and JSON), into a fresh database.
   {
     grainscale::detail::Connection raw(path, SQLITE_OPEN_READWRITE, "raw");
-    raw.exec("UPDATE materials SET youngs_modulus_pa = 2.5e9, notes = 'line one\nline two, \"quoted\"' "
-             "WHERE name = 'x'", "fix");
+    raw.exec(
+        "UPDATE materials SET youngs_modulus_pa = 2.5e9, notes = 'line one\nline two, \"quoted\"' "
+        "WHERE name = 'x'",
+        "fix");
   }
   for (const char* format : {"csv", "json"}) {
     INFO(format);
-    const std::string file = dir.file(std::string("round.") + format), fresh = dir.file(std::string("fresh_") + format + ".db");
-    REQUIRE(run_in(dir, "materials --db " + q(path) + " export --origin user --format " + format + " --output " + q(file))
-                .exit_code == 0);
+    const std::string file = dir.file(std::string("round.") + format),
+                      fresh = dir.file(std::string("fresh_") + format + ".db");
+    REQUIRE(
+        run_in(dir, "materials --db " + q(path) + " export --origin user --format " + format + " --output " + q(file))
+            .exit_code == 0);
     const Run import = run_in(dir, "materials --db " + q(fresh) + " import " + q(file));
     CHECK(import.exit_code == 0);
     CHECK(import.err.empty());
@@ -381,7 +395,8 @@ TEST_CASE("other rows another tool can write: a bad category, a restitution meas
       "VALUES ('x', 'same', 'high', 'a tool', '[V]')");
   const Run m = run_in(dir, "materials --db " + q(measured) + " show x");
   CHECK(m.exit_code == 1);
-  CHECK(m.err.find("user database '" + measured + "' row id 1: restitution measurement of 'x': restitution = 'high' is "
+  CHECK(m.err.find("user database '" + measured +
+                   "' row id 1: restitution measurement of 'x': restitution = 'high' is "
                    "text, not a number") != std::string::npos);
 }
 
@@ -389,11 +404,13 @@ TEST_CASE("meta.schema_version is compared as text: 4294967297 is newer, not ver
   TempDir dir;
   for (const std::string value : {"4294967297", "3", "1.0", "01", "-1", ""}) {
     INFO(value);
-    const std::string path = user_db_with_one_row(dir, "v" + std::to_string(value.size()) + value + ".db",
-                                                  "UPDATE meta SET value = '" + value + "' WHERE key = 'schema_version'");
+    const std::string path =
+        user_db_with_one_row(dir, "v" + std::to_string(value.size()) + value + ".db",
+                             "UPDATE meta SET value = '" + value + "' WHERE key = 'schema_version'");
     const bool digits = value == "4294967297" || value == "3";
-    const std::string expected = digits ? "has schema version " + value + ", newer than this grainscale supports (2)"
-                                        : "has meta.schema_version = '" + value + "', not a schema version this grainscale knows";
+    const std::string expected =
+        digits ? "has schema version " + value + ", newer than this grainscale supports (2)"
+               : "has meta.schema_version = '" + value + "', not a schema version this grainscale knows";
     const Run add = run_in(dir, "materials --db " + q(path) + " add --name y" + kAddArgs);
     CHECK(add.exit_code == 1);
     CHECK(add.err.find(expected) != std::string::npos);
@@ -402,7 +419,8 @@ TEST_CASE("meta.schema_version is compared as text: 4294967297 is newer, not ver
     CHECK(list.err.find(expected) != std::string::npos);
     CHECK(json::parse(list.out).at("count") == 0);
     grainscale::detail::Connection raw(path, SQLITE_OPEN_READONLY, "raw");
-    grainscale::detail::Statement s(raw, "SELECT value, (SELECT count(*) FROM materials) FROM meta WHERE key = 'schema_version'");
+    grainscale::detail::Statement s(
+        raw, "SELECT value, (SELECT count(*) FROM materials) FROM meta WHERE key = 'schema_version'");
     REQUIRE(s.step("read"));
     CHECK(s.column_text(0) == value);
     CHECK(s.column_int(1) == 1);
@@ -417,10 +435,12 @@ TEST_CASE("a locked rollback-journal database: every verb fails with exit 1 and 
   other.exec("PRAGMA journal_mode = DELETE", "leave WAL");
   // An EXCLUSIVE lock of a rollback journal keeps readers out too (WAL readers would go on).
   other.exec("BEGIN EXCLUSIVE; INSERT INTO meta VALUES ('lock', 'held');", "lock");
-  const std::string message = "user database '" + path + "': database is locked (another process holds a write transaction; "
+  const std::string message = "user database '" + path +
+                              "': database is locked (another process holds a write transaction; "
                               "waited for the busy timeout of ";
   for (const std::string& verb :
-       {"materials --db " + q(path) + " --busy-timeout-ms 100 list --json", "materials --db " + q(path) + " --busy-timeout-ms 100 show x",
+       {"materials --db " + q(path) + " --busy-timeout-ms 100 list --json",
+        "materials --db " + q(path) + " --busy-timeout-ms 100 show x",
         "materials --db " + q(path) + " --busy-timeout-ms 100 add --name y" + std::string(kAddArgs),
         "collide --db " + q(path) + " --material x --radius 0.01 --speed 1",
         "match --db " + q(path) + " " + q(std::string(GRAINSCALE_EXAMPLES_DIR) + "/steel_spheres.json")}) {

@@ -8,10 +8,10 @@
 
 #include "cli_runner.hpp"
 
+using Catch::Matchers::Contains;
 using grainscale::decimal_number_length;
 using grainscale::parse_decimal;
 using grainscale::parse_decimal_integer;
-using Catch::Matchers::Contains;
 
 namespace {
 
@@ -24,9 +24,15 @@ std::string problem_of(const std::string& text) {
 
 TEST_CASE("parse_decimal accepts decimal numbers and nothing else") {
   std::string problem;
-  for (const auto& [text, value] : std::vector<std::pair<std::string, double>>{
-           {"0", 0.0}, {"-0", -0.0}, {"2.06e11", 2.06e11}, {"+1.5", 1.5}, {".5", 0.5}, {"5.", 5.0},
-           {"1E-3", 1e-3}, {"2.2250738585072014e-308", DBL_MIN}, {"1.7976931348623157e308", DBL_MAX}}) {
+  for (const auto& [text, value] : std::vector<std::pair<std::string, double>>{{"0", 0.0},
+                                                                               {"-0", -0.0},
+                                                                               {"2.06e11", 2.06e11},
+                                                                               {"+1.5", 1.5},
+                                                                               {".5", 0.5},
+                                                                               {"5.", 5.0},
+                                                                               {"1E-3", 1e-3},
+                                                                               {"2.2250738585072014e-308", DBL_MIN},
+                                                                               {"1.7976931348623157e308", DBL_MAX}}) {
     INFO(text);
     const auto v = parse_decimal(text, problem);
     REQUIRE(v);
@@ -85,7 +91,8 @@ TEST_CASE("an empty flag value is refused, never read as 0 or as the default") {
   grainscale::test::TempDir dir;
   for (const std::string& args :
        {std::string("materials --db '' list"),
-        std::string("materials --db '' add --name x --category metal --youngs 2e11 --poisson 0.3 --density 7800 --source s"),
+        std::string(
+            "materials --db '' add --name x --category metal --youngs 2e11 --poisson 0.3 --density 7800 --source s"),
         std::string("collide --youngs 2e11 --poisson 0.29 --density 7700 --damping 2e-5 --radius 0.1 --speed ''"),
         std::string("collide --beta ''"), std::string("scale ''")}) {
     INFO(args);

@@ -163,8 +163,7 @@ TEST_CASE("stress: collide over wide parameter ranges gives finite results or cl
                  << (wall ? " wall" : " R=" + std::to_string(r2)) << ", g=" << speed << " m/s, "
                  << to_string(criterion));
     try {
-      const ContactPair pair =
-          make_contact(Body::sphere(m1, r1), wall ? Body::wall(m2) : Body::sphere(m2, r2));
+      const ContactPair pair = make_contact(Body::sphere(m1, r1), wall ? Body::wall(m2) : Body::sphere(m2, r2));
       const PhysicalCollision c = collide(pair, speed, criterion, solver);
       check_collision(c.result);
       if (c.result.ended) {
@@ -230,13 +229,16 @@ TEST_CASE("stress: extreme collide and scale calls through the CLI exit 0 or 2, 
     std::string args;
   };
   const std::vector<Case> cases = {
-      {"collide --youngs 1e5 --poisson 0.49 --density 2e4 --damping 1e-2 --radius 1e-6 --speed 1e3 --max-steps 20000 --json"},
+      {"collide --youngs 1e5 --poisson 0.49 --density 2e4 --damping 1e-2 --radius 1e-6 --speed 1e3 --max-steps 20000 "
+       "--json"},
       {"collide --youngs 1e12 --poisson -0.9 --density 10 --damping 0 --radius 10 --speed 1e-8 --json"},
-      {"collide --youngs 1e12 --poisson 0.3 --density 10 --damping 1e-2 --radius 10 --radius2 1e-5 --speed 1e-8 --max-steps 20000 --json"},
+      {"collide --youngs 1e12 --poisson 0.3 --density 10 --damping 1e-2 --radius 10 --radius2 1e-5 --speed 1e-8 "
+       "--max-steps 20000 --json"},
       {"collide --youngs 1e5 --poisson 0.3 --density 2e4 --damping 1e-12 --radius 1e-6 --wall --speed 1e3 --json"},
       {"collide --beta 1e8 --max-steps 20000 --json"},
       {"collide --beta 1e-300 --json"},
-      {"scale --alpha 1e-3 --youngs 1e5 --poisson 0.49 --density 2e4 --damping 1e-2 --radius 1e-6 --speed 1e-8 1e3 --json"},
+      {"scale --alpha 1e-3 --youngs 1e5 --poisson 0.49 --density 2e4 --damping 1e-2 --radius 1e-6 --speed 1e-8 1e3 "
+       "--json"},
       {"scale --alpha 1e3 --youngs 1e12 --poisson 0.3 --density 10 --damping 1e-12 --radius 10 --speed 1e-8 --json"},
   };
   for (const Case& c : cases) {
@@ -331,7 +333,6 @@ TEST_CASE("stress: match (substitute search) over wide parameter ranges stays fi
       check_scene_rejection(scene, e.what());
     }
   }
-  WARN("match stress: " << matched << " scenes matched (" << candidates << " candidates), " << rejected
-                        << " rejected");
+  WARN("match stress: " << matched << " scenes matched (" << candidates << " candidates), " << rejected << " rejected");
   CHECK(matched > 6);
 }

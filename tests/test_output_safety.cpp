@@ -24,12 +24,12 @@
 #include "skip.hpp"
 #include "temp_dir.hpp"
 
+using Catch::Matchers::Contains;
 using grainscale::ExistingFile;
 using grainscale::write_file_atomically;
 using grainscale::test::run_cli;
 using grainscale::test::slurp;
 using grainscale::test::TempDir;
-using Catch::Matchers::Contains;
 
 namespace {
 
@@ -275,8 +275,8 @@ TEST_CASE("under a file-size limit with SIGXFSZ at its default, writes fail with
   CHECK(code == 1);
   CHECK_THAT(err, Contains("cannot write standard output: File too large"));
   // The trajectory writer, and simulate's decks.
-  std::tie(code, err) = run_cli_raw(words(kCollide + " --trajectory " + dir.file("out/t.csv")), dir.file("stdout.txt"),
-                                    dir, 2048);
+  std::tie(code, err) =
+      run_cli_raw(words(kCollide + " --trajectory " + dir.file("out/t.csv")), dir.file("stdout.txt"), dir, 2048);
   CHECK(code == 1);
   CHECK_THAT(err, Contains("File too large"));
   std::tie(code, err) = run_cli_raw(words("simulate " + std::string(GRAINSCALE_TEST_DATA_DIR) +

@@ -101,7 +101,8 @@ TEST_CASE("plan --format json: one document with every key of docs/report.md") {
   CHECK(doc["alpha"].get<double>() == Approx(0.1).epsilon(1e-15));
   CHECK(doc["time_factor"].get<double>() == Approx(std::sqrt(0.1)).epsilon(1e-15));
   CHECK(doc["observation_times"][0]["scaled_s"].get<double>() == Approx(31.6227766).epsilon(1e-8));
-  CHECK(doc["target_elastic_constant_m2_s2"].get<double>() == Approx(2.06e11 / (7700 * (1 - 0.29 * 0.29)) * 0.1).epsilon(1e-12));
+  CHECK(doc["target_elastic_constant_m2_s2"].get<double>() ==
+        Approx(2.06e11 / (7700 * (1 - 0.29 * 0.29)) * 0.1).epsilon(1e-12));
   // Plexiglass among the top three: K = 3.2e9 / (1200 (1 - 0.35^2)) = 3.0389e6, +4.04 %.
   bool found = false;
   for (int i = 0; i < 3; ++i) {
@@ -109,7 +110,8 @@ TEST_CASE("plan --format json: one document with every key of docs/report.md") {
     if (c["name"] != "plexiglass") continue;
     found = true;
     const json& k = c["mismatch"]["elastic_constant_m2_s2"];
-    const double expected = std::log(3.2e9 / (1200 * (1 - 0.35 * 0.35)) / doc["target_elastic_constant_m2_s2"].get<double>());
+    const double expected =
+        std::log(3.2e9 / (1200 * (1 - 0.35 * 0.35)) / doc["target_elastic_constant_m2_s2"].get<double>());
     CHECK(k["log_ratio"].get<double>() == Approx(expected).epsilon(1e-12));
     CHECK(k["percent"].get<double>() == Approx(4.04).margin(0.005));
     CHECK(c["damping_checked"] == false);

@@ -152,7 +152,7 @@ TEST_CASE("centrifuge: Coriolis and gravity variation with /lab/centrifuge_radiu
   with_radius.replace(with_radius.find(key), key.size(), key + ", \"centrifuge_radius\": \"1.5 m\"");
   const Plan p = make_plan(parse_scene(with_radius, resolver, "radius"), *db);
   const double n = p.scale.centrifuge_factor, g = 9.81, arm = 1.5;
-  const double omega = std::sqrt(n * g / arm);  // n G = Omega^2 r
+  const double omega = std::sqrt(n * g / arm);                 // n G = Omega^2 r
   const double v = 2.0 * p.scale.alpha / p.scale.time_factor;  // highest lab speed
   REQUIRE(p.limits.coriolis_ratio);
   CHECK(*p.limits.coriolis_ratio == Approx(2.0 * omega * v / (n * g)).epsilon(1e-12));

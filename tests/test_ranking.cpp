@@ -123,16 +123,19 @@ TEST_CASE("match --json always carries original_material with its scale variable
 
 TEST_CASE("exact ties: the original first, then fewer unknowns, smaller n, larger alpha, the name") {
   // Objectives that differ by rounding noise (below kObjectiveNoise) are the same.
-  std::vector<CandidateMatch> c{synthetic("zeta", 1e-13, 0.05, 1.0, 0), synthetic("alpha small", 0.0, 0.05, 1.0, 0),
-                                synthetic("alpha large", 0.0, 0.1, 1.0, 0), synthetic("centrifuge", 0.0, 0.1, 20.0, 0),
-                                synthetic("unknowns", 0.0, 0.2, 1.0, 1), synthetic("original", 2e-13, 0.01, 50.0, 2, true),
+  std::vector<CandidateMatch> c{synthetic("zeta", 1e-13, 0.05, 1.0, 0),
+                                synthetic("alpha small", 0.0, 0.05, 1.0, 0),
+                                synthetic("alpha large", 0.0, 0.1, 1.0, 0),
+                                synthetic("centrifuge", 0.0, 0.1, 20.0, 0),
+                                synthetic("unknowns", 0.0, 0.2, 1.0, 1),
+                                synthetic("original", 2e-13, 0.01, 50.0, 2, true),
                                 synthetic("worse", 1e-3, 0.5, 1.0, 0)};
   c[6].demotion_reasons.clear();
   rank_candidates(c);
   std::vector<std::string> order;
   for (const CandidateMatch& m : c) order.push_back(m.material.name);
-  CHECK(order == std::vector<std::string>{"original", "alpha large", "alpha small", "zeta", "centrifuge", "unknowns",
-                                          "worse"});
+  CHECK(order ==
+        std::vector<std::string>{"original", "alpha large", "alpha small", "zeta", "centrifuge", "unknowns", "worse"});
   CHECK(c.front().rank == 1);
   CHECK(c.back().rank == 7);
 }
@@ -201,14 +204,11 @@ TEST_CASE("relative uncertainty by provenance: stated where given, else the docu
   SceneMaterial m;
   m.poisson_ratio = 0.0;  // so K's uncertainty is Y's and rho's alone
   m.source = "Y, nu, rho: [V] a data sheet";
-  CHECK(relative_uncertainty(Property::elastic_constant, m) ==
-        Approx(std::hypot(0.05, 0.02)));
+  CHECK(relative_uncertainty(Property::elastic_constant, m) == Approx(std::hypot(0.05, 0.02)));
   m.source = "Y, nu, rho: [V] E; [H] rho";
-  CHECK(relative_uncertainty(Property::elastic_constant, m) ==
-        Approx(std::hypot(0.10, 0.02)));
+  CHECK(relative_uncertainty(Property::elastic_constant, m) == Approx(std::hypot(0.10, 0.02)));
   m.category = "elastomer";
-  CHECK(relative_uncertainty(Property::elastic_constant, m) ==
-        Approx(std::hypot(0.30, 0.02)));
+  CHECK(relative_uncertainty(Property::elastic_constant, m) == Approx(std::hypot(0.30, 0.02)));
   m.damping_s = 2e-6;
   m.damping_uncertainty_s = 1e-7;
   CHECK(relative_uncertainty(Property::damping, m) == Approx(0.05));
@@ -264,6 +264,7 @@ TEST_CASE("more candidates than kDetailedCandidates: all ranked, the best in ful
     REQUIRE(alone.restitution.has_value());
     CHECK(alone.restitution->max_abs_diff == c.restitution->max_abs_diff);
     REQUIRE(alone.mismatches.size() == c.mismatches.size());
-    for (std::size_t j = 0; j < c.mismatches.size(); ++j) CHECK(alone.mismatches[j].log_ratio == c.mismatches[j].log_ratio);
+    for (std::size_t j = 0; j < c.mismatches.size(); ++j)
+      CHECK(alone.mismatches[j].log_ratio == c.mismatches[j].log_ratio);
   }
 }

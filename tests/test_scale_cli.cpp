@@ -77,8 +77,9 @@ TEST_CASE("scale without a scene: --alpha 0.1 --material steel --time 100") {
   CHECK_FALSE(j["materials"]["particles"].contains("damping_s"));
   CHECK(j["collision_solves"].get<long>() == 0);
 
-  const auto e = run_json("scale --alpha 0.1 --youngs 2.06e11 --poisson 0.29 --density 7700 --damping 2e-5 "
-                          "--friction 0.1 --radius 0.1 --speed 0.05 --speed 2");
+  const auto e = run_json(
+      "scale --alpha 0.1 --youngs 2.06e11 --poisson 0.29 --density 7700 --damping 2e-5 "
+      "--friction 0.1 --radius 0.1 --speed 0.05 --speed 2");
   CHECK(e["materials"]["particles"]["damping_s"]["required"].get<double>() ==
         Approx(2e-5 * std::sqrt(0.1)).epsilon(kRel));
   CHECK(e["naive_scaling"]["collisions"].size() == 3);

@@ -126,7 +126,8 @@ std::string with_simulation(const std::string& simulation) {
   return R"({"schema_version": 1, "effects": ["gravity", "hertz"], "gravity": {"acceleration": "9.81 m/s^2"},
     "particles": {"material": "steel", "radius": "5 cm"}, "lengths": {"system": "10 m"},
     "impact_speeds": {"min": "0.1 m/s", "max": "2 m/s"}, "lab": {"alpha": 16},
-    "simulation": {)" + simulation + "}}";
+    "simulation": {)" +
+         simulation + "}}";
 }
 
 const char* kSimulationKeys = R"("geometry": "inclined_plane", "slope": "15 deg", "particle_count": 1000,
@@ -189,16 +190,19 @@ TEST_CASE("/simulation errors name the JSON pointer") {
   CHECK_THAT(message_of(with_simulation(bare)), Catch::Contains("/simulation/slope") && Catch::Contains("15 deg"));
   std::string metres = keys;
   metres.replace(metres.find("\"15 deg\""), 8, "\"15 m\"");
-  CHECK_THAT(message_of(with_simulation(metres)), Catch::Contains("/simulation/slope") && Catch::Contains("wrong dimension"));
+  CHECK_THAT(message_of(with_simulation(metres)),
+             Catch::Contains("/simulation/slope") && Catch::Contains("wrong dimension"));
   std::string steep = keys;
   steep.replace(steep.find("\"15 deg\""), 8, "\"90 deg\"");
   CHECK_THAT(message_of(with_simulation(steep)), Catch::Contains("/simulation/slope") && Catch::Contains("[0, 90)"));
   std::string late = keys;
   late.replace(late.find("\"10 s\""), 6, "\"30 s\"");
-  CHECK_THAT(message_of(with_simulation(late)), Catch::Contains("/simulation/averaging/from") && Catch::Contains("duration"));
+  CHECK_THAT(message_of(with_simulation(late)),
+             Catch::Contains("/simulation/averaging/from") && Catch::Contains("duration"));
   std::string fractional = keys;
   fractional.replace(fractional.find("1000"), 4, "10.5");
-  CHECK_THAT(message_of(with_simulation(fractional)), Catch::Contains("/simulation/particle_count") && Catch::Contains("integer"));
+  CHECK_THAT(message_of(with_simulation(fractional)),
+             Catch::Contains("/simulation/particle_count") && Catch::Contains("integer"));
   CHECK_THAT(message_of(with_simulation(keys + R"(, "base": "bumpy")")),
              Catch::Contains("/simulation/base") && Catch::Contains("\"rough\", \"flat\""));
   CHECK_THAT(message_of(with_simulation(keys + R"(, "base": "flat", "base_radius": "1 cm")")),
@@ -230,8 +234,8 @@ TEST_CASE("deep JSON is refused at the nesting limit, and no error message print
 
 TEST_CASE("valid JSON followed by a NUL byte and garbage is refused") {
   const std::string text = std::string(kMinimal) + std::string(1, '\0') + "garbage";
-  CHECK_THAT(message_of(text), Catch::Matchers::Contains("test.json: byte ") &&
-                                   Catch::Matchers::Contains("a NUL byte"));
+  CHECK_THAT(message_of(text),
+             Catch::Matchers::Contains("test.json: byte ") && Catch::Matchers::Contains("a NUL byte"));
 }
 
 TEST_CASE("load_scene refuses a directory, a device and a file above the size limit before parsing") {
@@ -249,7 +253,8 @@ TEST_CASE("load_scene refuses a directory, a device and a file above the size li
                                                                 "than 1 MiB"));
   const std::string big = dir.write("big.json", std::string(kMaxSceneFileBytes + 1, ' '));
   CHECK_THAT(load_error(big), Catch::Matchers::Contains("larger than 1 MiB"));
-  const std::string exact = dir.write("exact.json", std::string(kMinimal) + std::string(kMaxSceneFileBytes - std::strlen(kMinimal), ' '));
+  const std::string exact =
+      dir.write("exact.json", std::string(kMinimal) + std::string(kMaxSceneFileBytes - std::strlen(kMinimal), ' '));
   CHECK(load_error(exact) == "(no error)");
   CHECK_THAT(load_error(dir.file("missing.json")), Catch::Matchers::Contains("No such file or directory"));
 }

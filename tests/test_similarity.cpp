@@ -114,7 +114,8 @@ TEST_CASE("effects decide the conditions") {
       {Effect::gravity,
        R"("effects": ["gravity", "hertz"], "gravity": {"acceleration": 9.81}, "particles": {"material": "steel", "radius": "1 cm"}})",
        R"("effects": ["hertz"], "particles": {"material": "steel", "radius": "1 cm"}})"},
-      {Effect::hertz, R"("effects": ["gravity", "hertz"], "gravity": {"acceleration": 9.81}, "particles": {"material": "steel", "radius": "1 cm"}})",
+      {Effect::hertz,
+       R"("effects": ["gravity", "hertz"], "gravity": {"acceleration": 9.81}, "particles": {"material": "steel", "radius": "1 cm"}})",
        R"("effects": ["gravity"], "gravity": {"acceleration": 9.81}, "particles": {"material": "steel", "radius": "1 cm"}})"},
       {Effect::viscoelastic,
        R"("effects": ["hertz", "viscoelastic"], "impact_speeds": {"min": 1, "max": 1}, "particles": {"material": {"name": "steel", "damping": 2e-5}, "radius": "1 cm"}})",
@@ -146,8 +147,8 @@ TEST_CASE("effects decide the conditions") {
     for (const Condition& k : with.conditions) {
       if (k.effect != c.effect) continue;
       CHECK(k.required_value / k.original_value ==
-            Approx(std::pow(0.5, rule.alpha_exponent) *
-                   std::pow(with.scale.values.time_factor, rule.lambda_exponent)).epsilon(kRel));
+            Approx(std::pow(0.5, rule.alpha_exponent) * std::pow(with.scale.values.time_factor, rule.lambda_exponent))
+                .epsilon(kRel));
     }
   }
 }
@@ -177,7 +178,13 @@ TEST_CASE("without gravity lambda is free, with it lambda = sqrt(alpha / n)") {
   CHECK(spun.scale.values.time_factor == Approx(std::sqrt(0.1 / 10.0)).epsilon(kRel));
   k = find_condition(spun, Property::elastic_constant);
   CHECK(k->required_value == Approx(k->original_value).epsilon(kRel));
-  CHECK_THROWS_AS(analyse(gas, [] { ScaleOverrides x; x.centrifuge_factor = 2; return x; }()), InputError);
+  CHECK_THROWS_AS(analyse(gas,
+                          [] {
+                            ScaleOverrides x;
+                            x.centrifuge_factor = 2;
+                            return x;
+                          }()),
+                  InputError);
 }
 
 TEST_CASE("without viscoelastic nothing is imposed on A and no collision is solved") {

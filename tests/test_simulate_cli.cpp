@@ -96,8 +96,8 @@ TEST_CASE("simulate --export writes the decks and stops", "[simulate][cli]") {
 
 TEST_CASE("simulate reads the scene schema: errors name the file and the JSON pointer", "[simulate][cli]") {
   const std::string dir = grainscale::test::fresh_directory("simulate_schema");
-  Run r = cli("simulate '" + std::string(GRAINSCALE_EXAMPLES_DIR) + "/steel_spheres.json' --export '" + dir + "/d'",
-              dir);
+  Run r =
+      cli("simulate '" + std::string(GRAINSCALE_EXAMPLES_DIR) + "/steel_spheres.json' --export '" + dir + "/d'", dir);
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.err, Catch::Contains("steel_spheres.json: /simulation: missing"));
   {
@@ -125,8 +125,11 @@ TEST_CASE("simulate: correct alpha = 16 collapses onto the original, naive alpha
           "[simulate][lammps][cli][label:lammps][label:slow][label:statistical]") {
   REQUIRE(!grainscale::find_executable("lmp").empty());
   const std::string dir = grainscale::test::fresh_directory("simulate_small");
-  const Run r = cli("simulate '" + kScene + "' --case correct:16 --case naive:16 --case naive:49 --seeds 4 "
-                    "--duration 25 --json --workdir '" + dir + "/w'", dir);
+  const Run r = cli("simulate '" + kScene +
+                        "' --case correct:16 --case naive:16 --case naive:49 --seeds 4 "
+                        "--duration 25 --json --workdir '" +
+                        dir + "/w'",
+                    dir);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const auto doc = nlohmann::json::parse(r.out);
@@ -216,9 +219,8 @@ TEST_CASE("simulate --seeds runs independent realisations and averages them",
           "[simulate][lammps][cli][label:lammps][label:slow]") {
   REQUIRE(!grainscale::find_executable("lmp").empty());
   const std::string dir = grainscale::test::fresh_directory("simulate_seeds");
-  const Run r = cli("simulate '" + kScene + "' --case naive:49 --duration 3 --seeds 2 --json --workdir '" + dir +
-                        "/w'",
-                    dir);
+  const Run r =
+      cli("simulate '" + kScene + "' --case naive:49 --duration 3 --seeds 2 --json --workdir '" + dir + "/w'", dir);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.err, Catch::Contains("seed 2 (2/2)"));
@@ -369,8 +371,8 @@ TEST_CASE("simulate --export: a sediment scene's decks have drag and buoyancy, a
   // gamma_one = 6 pi mu: mu = 0.2 Pa s; correct alpha = 16: mu' = alpha^(3/2) mu = 64 mu (docs/scene.md table,
   // lambda = sqrt(alpha)); naive: the same fluid. Reduced gravity (1 - 1260/2500) 9.81 in every deck.
   const double pi = 3.14159265358979323846;
-  for (const auto& [sub, mu] : {std::pair<const char*, double>{"original", 0.2}, {"correct_alpha_16", 0.2 * 64},
-                                {"naive_alpha_16", 0.2}}) {
+  for (const auto& [sub, mu] :
+       {std::pair<const char*, double>{"original", 0.2}, {"correct_alpha_16", 0.2 * 64}, {"naive_alpha_16", 0.2}}) {
     INFO(sub);
     const std::string deck = read_all(dir + "/decks/" + sub + "/" + grainscale::kDeckInput);
     const std::string drag = "fix drag flow viscous ";
@@ -400,8 +402,11 @@ TEST_CASE("simulate: a settling column scales correctly with drag and buoyancy, 
           "[simulate][lammps][cli][fluid]") {
   REQUIRE(!grainscale::find_executable("lmp").empty());
   const std::string dir = grainscale::test::fresh_directory("simulate_sediment");
-  const Run r = cli("simulate '" + kSediment + "' --case correct:16 --case naive:16 --case correct:10 --seeds 4 "
-                    "--json --workdir '" + dir + "/w'", dir);
+  const Run r = cli("simulate '" + kSediment +
+                        "' --case correct:16 --case naive:16 --case correct:10 --seeds 4 "
+                        "--json --workdir '" +
+                        dir + "/w'",
+                    dir);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const auto doc = nlohmann::json::parse(r.out);
@@ -414,15 +419,13 @@ TEST_CASE("simulate: a settling column scales correctly with drag and buoyancy, 
   REQUIRE(naive["case"] == "naive alpha=16");
   const auto& c = correct["vs_original"];
   const auto& n = naive["vs_original"];
-  WARN("sediment: correct alpha=16: max diff " << c["max_abs_difference"] << " rms diff " << c["rms_difference"]
-                                               << " rms err " << c["rms_error"] << " chi2/bin " << c["chi2_per_bin"]
-                                               << "; naive alpha=16: max diff " << n["max_abs_difference"]
-                                               << " rms diff " << n["rms_difference"] << " rms err " << n["rms_error"]
-                                               << " chi2/bin " << n["chi2_per_bin"] << "; wall times "
-                                               << doc["runs"][0]["wall_time_s"] << ", " << correct["wall_time_s"]
-                                               << ", " << naive["wall_time_s"] << ", " << doc["runs"][3]["wall_time_s"]
-                                               << " s; correct alpha=10: max diff "
-                                               << doc["runs"][3]["vs_original"]["max_abs_difference"]);
+  WARN("sediment: correct alpha=16: max diff "
+       << c["max_abs_difference"] << " rms diff " << c["rms_difference"] << " rms err " << c["rms_error"]
+       << " chi2/bin " << c["chi2_per_bin"] << "; naive alpha=16: max diff " << n["max_abs_difference"] << " rms diff "
+       << n["rms_difference"] << " rms err " << n["rms_error"] << " chi2/bin " << n["chi2_per_bin"] << "; wall times "
+       << doc["runs"][0]["wall_time_s"] << ", " << correct["wall_time_s"] << ", " << naive["wall_time_s"] << ", "
+       << doc["runs"][3]["wall_time_s"] << " s; correct alpha=10: max diff "
+       << doc["runs"][3]["vs_original"]["max_abs_difference"]);
   CHECK(c["agree_within_error"] == true);
   CHECK(n["agree_within_error"] == false);
   CHECK(n["rms_difference"].get<double>() > 2.0 * n["rms_error"].get<double>());
@@ -434,10 +437,10 @@ TEST_CASE("simulate: a settling column scales correctly with drag and buoyancy, 
   for (std::size_t k : {std::size_t{1}, std::size_t{3}}) {
     const double alpha = doc["runs"][k]["alpha"].get<double>(), lambda = doc["runs"][k]["time_factor"].get<double>();
     for (std::size_t seed = 0; seed < 4; ++seed) {
-      const auto original = grainscale::read_final_dump(
-          doc["runs"][0]["realisations"][seed]["dir"].get<std::string>() + "/" + grainscale::kDeckFinalDump);
-      const auto scaled = grainscale::read_final_dump(
-          doc["runs"][k]["realisations"][seed]["dir"].get<std::string>() + "/" + grainscale::kDeckFinalDump);
+      const auto original = grainscale::read_final_dump(doc["runs"][0]["realisations"][seed]["dir"].get<std::string>() +
+                                                        "/" + grainscale::kDeckFinalDump);
+      const auto scaled = grainscale::read_final_dump(doc["runs"][k]["realisations"][seed]["dir"].get<std::string>() +
+                                                      "/" + grainscale::kDeckFinalDump);
       REQUIRE(original.size() == 120);
       REQUIRE(scaled.size() == original.size());
       double dy = 0, dv = 0;
@@ -469,7 +472,8 @@ TEST_CASE("run_all.sh runs the self-check first and refuses a deck whose wall is
           "[simulate][lammps][cli][selfcheck]") {
   REQUIRE(!grainscale::find_executable("lmp").empty());
   const std::string dir = grainscale::test::fresh_directory("simulate_selfcheck_export");
-  const Run local = cli("simulate '" + kFlatScene + "' --alpha 16 --scaling correct --export '" + dir + "/local' --json", dir);
+  const Run local =
+      cli("simulate '" + kFlatScene + "' --alpha 16 --scaling correct --export '" + dir + "/local' --json", dir);
   REQUIRE(local.exit_code == 0);
   const auto doc = nlohmann::json::parse(local.out);
   CHECK(doc["lammps_version"]["release"] == 20210929);  // read from `lmp -h`
@@ -494,7 +498,8 @@ TEST_CASE("run_all.sh runs the self-check first and refuses a deck whose wall is
 
   const Run refused = shell("MPIRUN=env '" + dir + "/wrong/run_all.sh'", dir);
   CHECK(refused.exit_code == 3);
-  CHECK_THAT(refused.err, Catch::Contains("LAMMPS self-check failed on LAMMPS 29 Sep 2021 - Update 2 (deck written for 2Aug2023)"));
+  CHECK_THAT(refused.err,
+             Catch::Contains("LAMMPS self-check failed on LAMMPS 29 Sep 2021 - Update 2 (deck written for 2Aug2023)"));
   CHECK_THAT(refused.err, Catch::Contains("class 1 - wall: expected restitution") && Catch::Contains(", got "));
   CHECK_THAT(refused.err, Catch::Contains("the production runs were not started"));
   CHECK_THAT(refused.err, !Catch::Contains("class 1 - class 1:"));  // the pairs do not touch the wall: they pass
@@ -512,7 +517,8 @@ TEST_CASE("simulate reads the lmp version and stops before the production runs w
   const std::string wrapper = dir + "/lmp_2aug2023";
   std::ofstream(wrapper) << "#!/bin/sh\nif [ \"$1\" = -h ]; then\n"
                             "  echo 'Large-scale Atomic/Molecular Massively Parallel Simulator - 2 Aug 2023'\n"
-                            "  exit 0\nfi\nexec '" << lmp << "' \"$@\"\n";
+                            "  exit 0\nfi\nexec '"
+                         << lmp << "' \"$@\"\n";
   REQUIRE(std::system(("chmod +x '" + wrapper + "'").c_str()) == 0);
   const Run r = cli("simulate '" + kFlatScene + "' --alpha 16 --scaling correct --lmp '" + wrapper + "' --workdir '" +
                         dir + "/w'",
@@ -524,7 +530,8 @@ TEST_CASE("simulate reads the lmp version and stops before the production runs w
   CHECK_THAT(read_all(dir + "/w/original/in.grainscale"), Catch::Contains(wall_modulus_text(false)));
   CHECK_FALSE(std::ifstream(dir + "/w/original/log.lammps").good());
 
-  const Run good = cli("simulate '" + kFlatScene + "' --alpha 16 --scaling correct --json --workdir '" + dir + "/g'", dir);
+  const Run good =
+      cli("simulate '" + kFlatScene + "' --alpha 16 --scaling correct --json --workdir '" + dir + "/g'", dir);
   INFO(good.err);
   REQUIRE(good.exit_code == 0);
   const auto doc = nlohmann::json::parse(good.out);
@@ -552,17 +559,15 @@ TEST_CASE("cluster recipe: run_all.sh on 2 MPI ranks, then --compare-with the ex
   const std::string exported = dir + "/cluster";
   // 0.3 s of the original (3 blocks of 0.1 s averaged): the shortest run the comparison takes.
   const std::string scene = "simulate '" + kFlatScene + "' --alpha 16 --scaling correct --duration 0.3";
-  REQUIRE(cli(scene + " --ranks 2 --export '" + exported + "'", dir)
-              .exit_code == 0);
+  REQUIRE(cli(scene + " --ranks 2 --export '" + exported + "'", dir).exit_code == 0);
   CHECK_THAT(read_all(exported + "/run_all.sh"), Catch::Contains("mpirun -np 2"));
-  const std::string mpirun = std::string("mpirun -np 2") + (::geteuid() == 0 ? " --allow-run-as-root --oversubscribe" : "");
+  const std::string mpirun =
+      std::string("mpirun -np 2") + (::geteuid() == 0 ? " --allow-run-as-root --oversubscribe" : "");
   const Run ran = shell("MPIRUN='" + mpirun + "' '" + exported + "/run_all.sh'", dir);
   INFO(ran.err);
   REQUIRE(ran.exit_code == 0);
   CHECK_THAT(ran.out, Catch::Contains("self-check passed"));
-  const Run cmp = cli(scene + " --json --workdir '" + dir +
-                          "/here' --compare-with '" + exported + "'",
-                      dir);
+  const Run cmp = cli(scene + " --json --workdir '" + dir + "/here' --compare-with '" + exported + "'", dir);
   INFO(cmp.err);
   REQUIRE(cmp.exit_code == 0);
   const auto doc = nlohmann::json::parse(cmp.out);
@@ -595,7 +600,8 @@ TEST_CASE("an unknown LAMMPS version gets the newest known wall rule and says so
     REQUIRE(r.exit_code == 0);
     const auto doc = nlohmann::json::parse(r.out);
     CHECK(doc["lammps_version"]["release"].is_null());
-    CHECK_THAT(doc["lammps_version"]["text"].get<std::string>(), Catch::Contains("unknown") || Catch::Contains("no version banner"));
+    CHECK_THAT(doc["lammps_version"]["text"].get<std::string>(),
+               Catch::Contains("unknown") || Catch::Contains("no version banner"));
     CHECK(doc["lammps_version"]["wall_modulus_compensated"] == false);
     const std::string deck = read_all(out + "/original/in.grainscale");
     CHECK_THAT(deck, Catch::Contains(wall_modulus_text(false)));

@@ -53,8 +53,8 @@ TEST_CASE("the dimension is checked and messages say what was expected") {
     CHECK(what.find("length") != std::string::npos);
     CHECK(what.find("m") != std::string::npos);
   }
-  CHECK_THROWS_AS(parse_quantity("5", Dimension::length), InputError);        // unit missing
-  CHECK_THROWS_AS(parse_quantity("cm", Dimension::length), InputError);       // number missing
+  CHECK_THROWS_AS(parse_quantity("5", Dimension::length), InputError);           // unit missing
+  CHECK_THROWS_AS(parse_quantity("cm", Dimension::length), InputError);          // number missing
   CHECK_THROWS_AS(parse_quantity("5 furlongz", Dimension::length), InputError);  // unknown unit
   CHECK_THROWS_AS(parse_quantity("inf m", Dimension::length), InputError);
   CHECK_THROWS_AS(parse_quantity("nan s", Dimension::time), InputError);
@@ -119,12 +119,12 @@ TEST_CASE("the number of a quantity is decimal: no hexadecimal, inf, nan or subn
 // most 4 ulp away from it.
 TEST_CASE("common units: the table slopes are UDUNITS-2 slopes, powers of ten convert as exact decimals") {
   REQUIRE(std::getenv("UDUNITS2_XML_PATH") == nullptr);  // the table is for the default database
-  const std::map<std::string, int> si_power = {{"cm", -2}, {"mm", -3}, {"um", -6}, {"km", 3}, {"ms", -3}, {"us", -6},
-                                               {"cm/s", -2}, {"mm/s", -3}, {"kPa", 3}, {"MPa", 6}, {"GPa", 9},
-                                               {"g/cm^3", 3}, {"mJ/m^2", -3}, {"mPa s", -3}};
-  const std::pair<const char*, int> numbers[] = {{"1", 0},   {"0.3", 0},        {"9.81", 0}, {"2.65", 0},
-                                                 {"2", -5},  {"0.05", 0},       {"123456.789", 0},
-                                                 {"7.3", -12}, {"3.1", 19},     {"-4.5", 0}, {"0", 0}};
+  const std::map<std::string, int> si_power = {{"cm", -2}, {"mm", -3},    {"um", -6},     {"km", 3},    {"ms", -3},
+                                               {"us", -6}, {"cm/s", -2},  {"mm/s", -3},   {"kPa", 3},   {"MPa", 6},
+                                               {"GPa", 9}, {"g/cm^3", 3}, {"mJ/m^2", -3}, {"mPa s", -3}};
+  const std::pair<const char*, int> numbers[] = {{"1", 0},    {"0.3", 0},  {"9.81", 0},       {"2.65", 0},
+                                                 {"2", -5},   {"0.05", 0}, {"123456.789", 0}, {"7.3", -12},
+                                                 {"3.1", 19}, {"-4.5", 0}, {"0", 0}};
   for (const grainscale::detail::CommonUnit& u : grainscale::detail::common_units()) {
     CAPTURE(u.text);
     CHECK(grainscale::detail::udunits_to_si(std::string("1 ") + u.text, 1.0, u.text, u.dimension) == u.slope);
@@ -133,7 +133,8 @@ TEST_CASE("common units: the table slopes are UDUNITS-2 slopes, powers of ten co
       const std::string number = std::string(mantissa) + (exponent ? "e" + std::to_string(exponent) : "");
       CAPTURE(number);
       const std::string text = number + " " + u.text;
-      const double udunits = grainscale::detail::udunits_to_si(text, std::strtod(number.c_str(), nullptr), u.text, u.dimension);
+      const double udunits =
+          grainscale::detail::udunits_to_si(text, std::strtod(number.c_str(), nullptr), u.text, u.dimension);
       const double table = parse_quantity(text, u.dimension);
       if (power == si_power.end()) {
         CHECK(std::memcmp(&udunits, &table, sizeof table) == 0);

@@ -49,8 +49,10 @@ void require_exact_header(const std::string& csv, const std::string& label) {
   }
   const std::string header = csv.substr(0, csv.find('\n'));
   if (header != expected) {
-    throw InputError(label + " line 1: the shipped file must have exactly the 18 columns in the documented "
-                     "order:\n  " + expected + "\ngot\n  " + header);
+    throw InputError(label +
+                     " line 1: the shipped file must have exactly the 18 columns in the documented "
+                     "order:\n  " +
+                     expected + "\ngot\n  " + header);
   }
 }
 
@@ -126,10 +128,12 @@ void merge_surface_energies(std::vector<Material>& rows, const std::string& dir)
                                         "quantity", "source", "provenance", "notes"});
   for (const PropertyRow& r : file) {
     Material& m = material_named(rows, r);
-    if (m.surface_energy_j_m2) throw InputError(r.label + ": materials.csv already holds a surface energy of '" + m.name + "'");
+    if (m.surface_energy_j_m2)
+      throw InputError(r.label + ": materials.csv already holds a surface energy of '" + m.name + "'");
     const std::string& q = r.fields.at("quantity");
     if (q != "surface_free_energy" && q != "critical_surface_tension") {
-      throw InputError(r.label + ": quantity = '" + q + "' is not allowed: surface_free_energy or critical_surface_tension");
+      throw InputError(r.label + ": quantity = '" + q +
+                       "' is not allowed: surface_free_energy or critical_surface_tension");
     }
     const int rank = (q == "surface_free_energy" ? 0 : 2) + (r.fields.at("provenance") == "[V]" ? 0 : 1);
     const auto it = best.find(m.name);

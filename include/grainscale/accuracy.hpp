@@ -40,7 +40,7 @@ struct WorkPrecisionSample {
   double duration_error = 0.0;     ///< |s - s_ref| / s_ref
   double time_us = 0.0;            ///< median CPU time (thread) per evaluation
   long steps = 0;
-  long rhs_evals = 0;              ///< right-hand-side (force) evaluations
+  long rhs_evals = 0;  ///< right-hand-side (force) evaluations
 };
 
 /// One point of the work-precision diagram: a method at a setting, over all betas.
@@ -51,7 +51,7 @@ struct WorkPrecisionPoint {
   bool all_ended = true;
   double max_restitution_error = 0.0;  ///< over the betas that ended
   double max_duration_error = 0.0;
-  double mean_time_us = 0.0;           ///< mean over betas of the per-beta median
+  double mean_time_us = 0.0;  ///< mean over betas of the per-beta median
   double mean_steps = 0.0;
   double mean_rhs_evals = 0.0;
   std::vector<WorkPrecisionSample> samples;

@@ -57,8 +57,7 @@ inline constexpr std::size_t kMaxRestitutionRows = 100000;
 /// InputError "<file_label> row N (line L): <column> = <value> ..." (rows count data rows from 1).
 /// An empty result is not an error here; fit_damping() needs at least 2 rows. More than
 /// kMaxRestitutionRows rows are an InputError.
-std::vector<RestitutionMeasurement> parse_restitution_csv(const std::string& text,
-                                                          const std::string& file_label);
+std::vector<RestitutionMeasurement> parse_restitution_csv(const std::string& text, const std::string& file_label);
 /// Reads the file and parses it (labels name the path). InputError when it cannot be read.
 std::vector<RestitutionMeasurement> read_restitution_csv(const std::string& path);
 
@@ -89,9 +88,9 @@ struct DampingFitOptions {
 };
 
 enum class DampingFitStatus {
-  converged,         ///< the minimum lies inside the bounds and ln A is within log_damping_tol
-  at_lower_bound,    ///< chi^2 is smallest at the lower bound: the data are (nearly) elastic; A is an upper limit at best
-  at_upper_bound,    ///< chi^2 is smallest at the upper bound: the data are more damped than the bounds allow
+  converged,       ///< the minimum lies inside the bounds and ln A is within log_damping_tol
+  at_lower_bound,  ///< chi^2 is smallest at the lower bound: the data are (nearly) elastic; A is an upper limit at best
+  at_upper_bound,  ///< chi^2 is smallest at the upper bound: the data are more damped than the bounds allow
   evaluation_limit,  ///< max_evaluations was reached; A is the best value found
 };
 const char* to_string(DampingFitStatus status);
@@ -118,13 +117,13 @@ struct DampingFitResult {
   bool weighted = false;                 ///< every measurement had an uncertainty
   std::string uncertainty_rule;          ///< the rule applied, in words
   EndCriterion criterion = EndCriterion::force;
-  std::string restitution_source;        ///< "master_curve", "solver" or "master_curve+solver"
-  double min_damping_s = 0.0;            ///< the search bounds actually used
+  std::string restitution_source;  ///< "master_curve", "solver" or "master_curve+solver"
+  double min_damping_s = 0.0;      ///< the search bounds actually used
   double max_damping_s = 0.0;
-  int evaluations = 0;                   ///< chi^2 evaluations (scan + refinement + uncertainty)
-  long collision_evaluations = 0;        ///< eps(beta) evaluations in all
-  std::vector<DampingFitPoint> points;   ///< in input order
-  std::vector<std::string> warnings;     ///< model validity (docs/model.md §2.9), fit quality
+  int evaluations = 0;                  ///< chi^2 evaluations (scan + refinement + uncertainty)
+  long collision_evaluations = 0;       ///< eps(beta) evaluations in all
+  std::vector<DampingFitPoint> points;  ///< in input order
+  std::vector<std::string> warnings;    ///< model validity (docs/model.md §2.9), fit quality
 };
 
 /// Fits the pair's A to `data` (the bodies' own damping is ignored). At most one body may be a
@@ -143,10 +142,10 @@ inline constexpr double kInconsistentReducedChi2 = 4.0;
 /// A damping constant fitted to a material's restitution records (materials_db/damping_fits.csv).
 struct MaterialDampingFit {
   std::string material;
-  DampingFitResult fit;      ///< A, its uncertainty, chi^2, the points
-  std::string flag;          ///< "", "single_point" or "inconsistent" (Material::damping_flag)
+  DampingFitResult fit;          ///< A, its uncertainty, chi^2, the points
+  std::string flag;              ///< "", "single_point" or "inconsistent" (Material::damping_flag)
   std::size_t measurements = 0;  ///< records used
-  std::string source;        ///< the fit and its data, for damping_source
+  std::string source;            ///< the fit and its data, for damping_source
 };
 
 /// Fits A of `material` to its fittable records (impact speed and radius known): spheres on an

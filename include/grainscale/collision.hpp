@@ -21,16 +21,16 @@ enum class EndCriterion {
 };
 
 enum class IntegrationMethod {
-  adams,      ///< CVODE Adams-Moulton with fixed-point iteration: cheap for small beta
-  bdf,        ///< CVODE BDF with Newton iteration and an analytic dense Jacobian: stiff, large beta
+  adams,           ///< CVODE Adams-Moulton with fixed-point iteration: cheap for small beta
+  bdf,             ///< CVODE BDF with Newton iteration and an analytic dense Jacobian: stiff, large beta
   adams_then_bdf,  ///< Adams up to the overlap end's creeping phase, BDF in it
-  erk,        ///< ARKODE ERKStep, Fehlberg 13(7)8 explicit Runge-Kutta: fastest while not stiff
-  erk_then_bdf,  ///< ERKStep up to the overlap end's creeping phase, CVODE BDF in it
-  automatic,  ///< by regime (CollisionOptions): rk_table below `erk_below_beta` (rel_tol >= 1e-12),
-              ///< Adams above; the overlap end's whole creep (manifold off) by ERK/Adams then BDF
-              ///< from `bdf_from_beta`
-  rk_table,   ///< the Fehlberg 13(7)8 table SUNDIALS ships (ARKODE_FEHLBERG_13_7_8), stepped in plain
-              ///< C++ over the four states with ERKStep's roots and hand-overs: fastest while not stiff
+  erk,             ///< ARKODE ERKStep, Fehlberg 13(7)8 explicit Runge-Kutta: fastest while not stiff
+  erk_then_bdf,    ///< ERKStep up to the overlap end's creeping phase, CVODE BDF in it
+  automatic,       ///< by regime (CollisionOptions): rk_table below `erk_below_beta` (rel_tol >= 1e-12),
+                   ///< Adams above; the overlap end's whole creep (manifold off) by ERK/Adams then BDF
+                   ///< from `bdf_from_beta`
+  rk_table,        ///< the Fehlberg 13(7)8 table SUNDIALS ships (ARKODE_FEHLBERG_13_7_8), stepped in plain
+                   ///< C++ over the four states with ERKStep's roots and hand-overs: fastest while not stiff
 };
 
 enum class Termination {
@@ -62,11 +62,11 @@ struct CollisionOptions {
   /// For `automatic`: beta from which the force end uses BDF, > 0. Measured slower than Adams
   /// at every beta (docs/PERFORMANCE.md), so by default never.
   double bdf_from_beta_force = 1e300;
-  /// For `automatic`: the explicit pair (rk_table) below this beta, > 0; above, Adams: at large beta the approach to the
-  /// turning point is an exponential decay over ~(5/3) ln(beta) relaxation times, which holds an
-  /// explicit method to stability-limited steps; at loose tolerances its solution can then stay
-  /// on one side of the force-bracket root and miss the end (beta >= 1e3 at rel-tol 1e-4,
-  /// 3e3 at 1e-6; measured over rel-tol 1e-13 .. 1e-4), and from 1e6 it runs into max_steps.
+  /// For `automatic`: the explicit pair (rk_table) below this beta, > 0; above, Adams: at large beta the approach to
+  /// the turning point is an exponential decay over ~(5/3) ln(beta) relaxation times, which holds an explicit method to
+  /// stability-limited steps; at loose tolerances its solution can then stay on one side of the force-bracket root and
+  /// miss the end (beta >= 1e3 at rel-tol 1e-4, 3e3 at 1e-6; measured over rel-tol 1e-13 .. 1e-4), and from 1e6 it runs
+  /// into max_steps.
   double erk_below_beta = 300.0;
   /// Overlap end: once the creeping phase has settled on its slow manifold (beta >~ 10), end the
   /// collision from the manifold's expansion instead of integrating the creep (docs/collision.md,
@@ -135,8 +135,7 @@ class CollisionSolver {
   /// beta must be finite and >= 0 (InputError otherwise). With `trajectory`, every integrator
   /// step is recorded (slower). A result whose values leave double precision (beta far beyond
   /// 1e10) is a solver_failure with a message, never "ended" with inf or 0 in it.
-  CollisionResult solve(double beta, EndCriterion criterion,
-                        std::vector<TrajectorySample>* trajectory = nullptr);
+  CollisionResult solve(double beta, EndCriterion criterion, std::vector<TrajectorySample>* trajectory = nullptr);
 
  private:
   CollisionResult solve_once(double beta, EndCriterion criterion, std::vector<TrajectorySample>* trajectory);

@@ -16,13 +16,13 @@ namespace grainscale {
 
 /// What to collide: either `beta` (the dimensionless Eq. 6 alone), or two bodies and a speed.
 struct CollisionRequest {
-  std::optional<double> beta;       ///< dimensionless damping, finite and >= 0
-  std::optional<Body> body1, body2; ///< both or neither; their pair must know its damping A
-  double impact_speed_m_s = 0.0;    ///< > 0 with bodies
+  std::optional<double> beta;                                ///< dimensionless damping, finite and >= 0
+  std::optional<Body> body1, body2;                          ///< both or neither; their pair must know its damping A
+  double impact_speed_m_s = 0.0;                             ///< > 0 with bodies
   std::vector<EndCriterion> criteria{kDefaultEndCriterion};  ///< one or both, in this order
   CollisionOptions options;
-  CollisionLimitInputs limits;      ///< yield strengths for the first-yield warning
-  bool record_trajectory = false;   ///< fill CollisionRun::trajectory (every integrator step)
+  CollisionLimitInputs limits;     ///< yield strengths for the first-yield warning
+  bool record_trajectory = false;  ///< fill CollisionRun::trajectory (every integrator step)
 
   /// Throws InputError naming the field (beta, body2, impact_speed_m_s, damping_s, criteria, ...).
   void validate() const;
@@ -30,7 +30,7 @@ struct CollisionRequest {
 
 /// One end criterion's outcome.
 struct CollisionRun {
-  CollisionResult result;                  ///< dimensionless
+  CollisionResult result;                     ///< dimensionless
   std::optional<PhysicalCollision> physical;  ///< SI, with bodies
   std::vector<TrajectorySample> trajectory;   ///< with record_trajectory
 };

@@ -26,8 +26,7 @@ double elastic_constant_m2_s2(const ElasticMaterial& material);
 /// Dissipative constant A [s] from the viscous constants eta_1, eta_2 [Pa s]
 /// (Brilliantov, Spahn, Hertzsch & Pöschel, PRE 53, 5382 (1996); Eq. 4, docs/model.md §2.3):
 ///   A = (1/3) (3 eta_2 - eta_1)^2 / (3 eta_2 + 2 eta_1) * (1 - nu^2)(1 - 2 nu) / (Y nu^2).
-double damping_from_viscosity_s(double eta1_pa_s, double eta2_pa_s, double youngs_modulus_pa,
-                                double poisson_ratio);
+double damping_from_viscosity_s(double eta1_pa_s, double eta2_pa_s, double youngs_modulus_pa, double poisson_ratio);
 
 /// One colliding body: a sphere of given radius, or a flat wall (infinite radius and mass).
 struct Body {
@@ -62,15 +61,14 @@ struct ContactPair {
 
 /// Builds the pair; `pair_damping_s` overrides the mixing rule when given. At most one body may
 /// be a wall. Throws InputError on invalid bodies.
-ContactPair make_contact(const Body& a, const Body& b,
-                         std::optional<double> pair_damping_s = std::nullopt);
+ContactPair make_contact(const Body& a, const Body& b, std::optional<double> pair_damping_s = std::nullopt);
 
 /// Scales of the dimensionless collision (Eqs. 6-7, docs/model.md §2.5).
 struct CollisionScales {
-  double beta = 0.0;     ///< the single parameter of the dimensionless equation
-  double xi0_m = 0.0;    ///< length unit ((5/4) m_eff/kappa)^(2/5) g^(4/5)
-  double tau0_s = 0.0;   ///< time unit xi0 / g
-  double force0_n = 0.0; ///< force unit m_eff g^2 / xi0
+  double beta = 0.0;      ///< the single parameter of the dimensionless equation
+  double xi0_m = 0.0;     ///< length unit ((5/4) m_eff/kappa)^(2/5) g^(4/5)
+  double tau0_s = 0.0;    ///< time unit xi0 / g
+  double force0_n = 0.0;  ///< force unit m_eff g^2 / xi0
   double impact_speed_m_s = 0.0;
 };
 

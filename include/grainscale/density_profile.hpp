@@ -33,8 +33,8 @@ struct DensityProfile {
 
 /// Averages the blocks whose step is > `from_step`. `height_scale` multiplies bin heights
 /// (1/alpha), `speed_scale` speeds (1/sqrt(alpha)). Throws Error with fewer than 2 blocks.
-DensityProfile average_profile(const std::vector<ChunkBlock>& blocks, long from_step,
-                               double bin_width_m, double height_scale, double speed_scale);
+DensityProfile average_profile(const std::vector<ChunkBlock>& blocks, long from_step, double bin_width_m,
+                               double height_scale, double speed_scale);
 
 /// Combines independent realisations of one system (runs that differ only in their random seed):
 /// the mean profile and, per bin, the standard error of that mean from the scatter between the
@@ -46,13 +46,13 @@ DensityProfile average_profile(const std::vector<ChunkBlock>& blocks, long from_
 DensityProfile combine_realisations(const std::vector<DensityProfile>& runs);
 
 struct ProfileComparison {
-  int bins = 0;                      ///< bins compared (where either profile is non-empty)
-  double max_abs_difference = 0.0;   ///< max |phi_a - phi_b|
-  double max_height_m = 0.0;         ///< where it occurs
-  double error_at_max = 0.0;         ///< sqrt(err_a^2 + err_b^2) there
-  double rms_difference = 0.0;       ///< sqrt(mean (phi_a - phi_b)^2)
-  double rms_error = 0.0;            ///< sqrt(mean (err_a^2 + err_b^2)): the RMS difference noise alone gives
-  double chi2_per_bin = 0.0;         ///< mean (phi_a - phi_b)^2 / (err_a^2 + err_b^2)
+  int bins = 0;                     ///< bins compared (where either profile is non-empty)
+  double max_abs_difference = 0.0;  ///< max |phi_a - phi_b|
+  double max_height_m = 0.0;        ///< where it occurs
+  double error_at_max = 0.0;        ///< sqrt(err_a^2 + err_b^2) there
+  double rms_difference = 0.0;      ///< sqrt(mean (phi_a - phi_b)^2)
+  double rms_error = 0.0;           ///< sqrt(mean (err_a^2 + err_b^2)): the RMS difference noise alone gives
+  double chi2_per_bin = 0.0;        ///< mean (phi_a - phi_b)^2 / (err_a^2 + err_b^2)
   /// chi2_per_bin <= `agreement_chi2_per_bin`: the profiles agree within their statistical error.
   bool agree = false;
 };

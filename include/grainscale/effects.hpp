@@ -51,8 +51,8 @@ struct EffectRule {
   double alpha_exponent;   ///< a in P' = P alpha^a lambda^l
   double lambda_exponent;  ///< l in P' = P alpha^a lambda^l
   Subject subject;
-  const char* group;       ///< the dimensionless group kept invariant (L = length, T = time unit)
-  const char* condition;   ///< the condition as a formula, for reports
+  const char* group;            ///< the dimensionless group kept invariant (L = length, T = time unit)
+  const char* condition;        ///< the condition as a formula, for reports
   std::optional<Effect> needs;  ///< an effect that must also be listed (the contact model)
 };
 

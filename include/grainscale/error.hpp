@@ -24,8 +24,7 @@ class Error : public std::runtime_error {
 /// as "rel_tol"; grainscale/validation.hpp sets it), else empty: the CLI maps it to its flag.
 class InputError : public Error {
  public:
-  explicit InputError(const std::string& message, std::string field = "")
-      : Error(message), field_(std::move(field)) {}
+  explicit InputError(const std::string& message, std::string field = "") : Error(message), field_(std::move(field)) {}
   explicit InputError(const char* message) : Error(message) {}
   const std::string& field() const { return field_; }
 

@@ -11,8 +11,8 @@
 namespace grainscale {
 
 struct FluidRecord {
-  std::string name;             ///< e.g. "water", "glycerol-water 60 wt%"
-  double temperature_c = 20.0;  ///< of the values, in (-273.15, 1000)
+  std::string name;                              ///< e.g. "water", "glycerol-water 60 wt%"
+  double temperature_c = 20.0;                   ///< of the values, in (-273.15, 1000)
   std::optional<double> density_kg_m3;           ///< > 0
   std::optional<double> dynamic_viscosity_pa_s;  ///< > 0
   std::optional<double> density_uncertainty_kg_m3;

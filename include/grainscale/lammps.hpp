@@ -78,13 +78,13 @@ struct GranularSystem {
   EffectSet effects;
   GranularMaterial material;
   std::array<double, 2> gravity_m_s2{0.0, -9.81};  ///< in the box frame; used only with `gravity`
-  GranularFluid fluid;  ///< used only with `stokes_drag` / `buoyancy`
+  GranularFluid fluid;                             ///< used only with `stokes_drag` / `buoyancy`
 
-  double length_m = 1.0;         ///< box extent along x
-  bool periodic_x = true;        ///< periodic along x (the plane); else walls-free open box edges
-  double height_m = 1.0;         ///< initial box extent along y (grows with the flow: shrink-wrapped)
+  double length_m = 1.0;   ///< box extent along x
+  bool periodic_x = true;  ///< periodic along x (the plane); else walls-free open box edges
+  double height_m = 1.0;   ///< initial box extent along y (grows with the flow: shrink-wrapped)
   BaseKind base = BaseKind::rough;
-  double base_radius_m = 0.0;    ///< rough base sphere radius
+  double base_radius_m = 0.0;  ///< rough base sphere radius
 
   /// Explicit spheres (when non-empty, no random fill is made).
   std::vector<PlacedSphere> spheres;
@@ -123,8 +123,8 @@ GranularSystem scale_system(const GranularSystem& system, double alpha, Scaling 
 /// parameters follow its semantics. `release` is the release date YYYYMMDD (29 Sep 2021 =
 /// 20210929; Debian's package version 20220106 is accepted as that date), 0 when unknown.
 struct LammpsVersion {
-  int release = 20210929;             ///< the default: Debian 12's LAMMPS (stable 29Sep2021, Update 2)
-  std::string text = "29 Sep 2021";   ///< as printed by `lmp -h` or given with --lammps-version
+  int release = 20210929;            ///< the default: Debian 12's LAMMPS (stable 29Sep2021, Update 2)
+  std::string text = "29 Sep 2021";  ///< as printed by `lmp -h` or given with --lammps-version
 };
 
 /// First release with the refactored GRANULAR package (lammps/lammps PR #3512, "Refactoring the
@@ -143,8 +143,8 @@ LammpsVersion detect_lammps_version(const std::string& lmp_path);
 /// E_eff = E/(2(1-nu^2)) (mix_stiffnessE_wall), so the deck passes E. Unknown versions (0) get the
 /// newest rule and rely on the self-check.
 struct WallModulusRule {
-  bool compensate = false;   ///< pass E/(1+nu) instead of E
-  std::string description;   ///< one line for the deck comment and the report
+  bool compensate = false;  ///< pass E/(1+nu) instead of E
+  std::string description;  ///< one line for the deck comment and the report
 };
 WallModulusRule wall_modulus_rule(const LammpsVersion& version);
 
@@ -156,19 +156,19 @@ struct RunOptions {
   double steps_per_collision = 40.0;        ///< timestep = shortest collision duration / this, >= 5
   double reference_impact_speed_m_s = 1.0;  ///< impact speed that sets the collision duration, > 0
   EndCriterion criterion = EndCriterion::force;
-  int size_classes = 16;                    ///< atom types for the radius distribution, in [1, 64]
+  int size_classes = 16;  ///< atom types for the radius distribution, in [1, 64]
   /// snap: random-fill radii move to their class centre, so every class pair's eta_n0 is exact
   /// (the distribution is `size_classes` equally spaced radii); continuous: radii stay as drawn
   /// and eta_n0 is exact only at the class reference masses. Explicit `spheres` are never snapped.
   RadiusBinning radius_binning = RadiusBinning::snap;
   /// Impact speeds at which the binning's restitution shift is computed (empty: the reference).
   std::vector<double> binning_check_speeds_m_s;
-  double profile_bin_m = 0.1;               ///< bin width of the density profile along y, > 0
-  double profile_top_m = 2.0;               ///< bins cover y in [0, profile_top)
-  double block_s = 0.1;                     ///< one block average per block_s (fix ave/chunk Nfreq)
-  double sample_s = 0.01;                   ///< one sample per sample_s inside a block
-  int progress_lines = 100;                 ///< thermo lines (progress reports) per run
-  LammpsVersion lammps_version;             ///< the wall parameters follow its semantics
+  double profile_bin_m = 0.1;    ///< bin width of the density profile along y, > 0
+  double profile_top_m = 2.0;    ///< bins cover y in [0, profile_top)
+  double block_s = 0.1;          ///< one block average per block_s (fix ave/chunk Nfreq)
+  double sample_s = 0.01;        ///< one sample per sample_s inside a block
+  int progress_lines = 100;      ///< thermo lines (progress reports) per run
+  LammpsVersion lammps_version;  ///< the wall parameters follow its semantics
 
   void validate() const;
 };
@@ -209,10 +209,10 @@ struct SizeClass {
 /// CollisionSolver at RunOptions::binning_check_speeds_m_s): the worst pair of radii inside the two
 /// classes, at the worst of those speeds.
 struct BinningShift {
-  int type_i = 0, type_j = 0;      ///< type_j = 0 for the flat wall; the base type for the rough base
-  double impact_speed_m_s = 0.0;   ///< where the worst shift occurs
-  double restitution_exact = 0.0;  ///< of the worst pair, with its true A
-  double restitution_binned = 0.0; ///< of the same pair with the class pair's eta_n0
+  int type_i = 0, type_j = 0;       ///< type_j = 0 for the flat wall; the base type for the rough base
+  double impact_speed_m_s = 0.0;    ///< where the worst shift occurs
+  double restitution_exact = 0.0;   ///< of the worst pair, with its true A
+  double restitution_binned = 0.0;  ///< of the same pair with the class pair's eta_n0
   double max_abs_shift = 0.0;
 };
 
@@ -227,10 +227,10 @@ struct LammpsDeck {
   int flowing_count = 0, base_count = 0;
   std::vector<SizeClass> classes;
   std::vector<BinningShift> binning_shifts;
-  double max_binning_shift = 0.0;  ///< over all class pairs and binning check speeds
+  double max_binning_shift = 0.0;                      ///< over all class pairs and binning check speeds
   RadiusBinning radius_binning = RadiusBinning::snap;  ///< as applied (continuous for explicit spheres)
-  double max_radius_snap = 0.0;    ///< largest |snapped - drawn| / drawn radius (0 unless snapped)
-  std::vector<std::string> notes;  ///< approximations the deck makes, for the report
+  double max_radius_snap = 0.0;                        ///< largest |snapped - drawn| / drawn radius (0 unless snapped)
+  std::vector<std::string> notes;                      ///< approximations the deck makes, for the report
 };
 
 /// File names inside a run directory.
@@ -260,10 +260,10 @@ struct LammpsRunner;
 
 /// One head-on collision of the self-check.
 struct SelfCheckCollision {
-  std::string pair;          ///< e.g. "class 1 - class 16", "class 16 - wall", "class 1 - base"
+  std::string pair;            ///< e.g. "class 1 - class 16", "class 16 - wall", "class 1 - base"
   int type_i = 0, type_j = 0;  ///< type_j = 0: the flat wall
-  std::string kind;          ///< "pair", "wall" or "base" (a frozen base sphere)
-  long id_a = 0, id_b = 0;   ///< atom ids: a moves (+x towards b, or -y towards the wall/base); id_b = 0 for the wall
+  std::string kind;            ///< "pair", "wall" or "base" (a frozen base sphere)
+  long id_a = 0, id_b = 0;     ///< atom ids: a moves (+x towards b, or -y towards the wall/base); id_b = 0 for the wall
   double radius_i_m = 0.0, radius_j_m = 0.0;  ///< radius_j = 0 for the wall
   double impact_speed_m_s = 0.0;
   double expected_restitution = 0.0;  ///< CollisionSolver (CVODE), the production deck's criterion
@@ -318,8 +318,8 @@ std::string self_check_shell(const SelfCheckDeck& deck, const std::string& subdi
 
 /// How `lmp` is started.
 struct LammpsRunner {
-  int ranks = 1;                 ///< 1: `lmp`; > 1: `mpirun -np N lmp`
-  std::string lmp = "lmp";       ///< executable name or path
+  int ranks = 1;            ///< 1: `lmp`; > 1: `mpirun -np N lmp`
+  std::string lmp = "lmp";  ///< executable name or path
   std::string mpirun = "mpirun";
   /// Called with the completed fraction in [0, 1] as thermo lines arrive.
   std::function<void(double)> progress;
@@ -348,8 +348,7 @@ struct LammpsRunResult {
 
 /// Runs the deck in `directory` (which must hold it). Throws Error when lmp/mpirun is missing
 /// (with the install command) or LAMMPS fails (with the ERROR line of its log).
-LammpsRunResult run_lammps(const std::string& directory, const LammpsDeck& deck,
-                           const LammpsRunner& runner);
+LammpsRunResult run_lammps(const std::string& directory, const LammpsDeck& deck, const LammpsRunner& runner);
 
 /// One block of fix ave/chunk output: per bin (index = bin), averaged over the block's samples.
 struct ChunkBlock {

@@ -55,8 +55,7 @@ double hertz_max_pressure_pa(double effective_modulus_pa, double effective_radiu
 /// form v_y = sqrt(16 E* R*^3 / (15 m*)) (pi p_y / (2 E*))^(5/2), p_y = pressure_ratio Y_s.
 /// pressure_ratio must lie in [1, 3] (1.60: von Mises first yield; ~3: fully plastic).
 double yield_onset_speed_m_s(double effective_modulus_pa, double effective_radius_m, double effective_mass_kg,
-                             double yield_strength_pa,
-                             double pressure_ratio = kVonMisesFirstYieldPressureRatio);
+                             double yield_strength_pa, double pressure_ratio = kVonMisesFirstYieldPressureRatio);
 
 // ---- Adhesion (JKR) -----------------------------------------------------------------------------
 // w is the work of adhesion [J/m^2] (Dupre: w = gamma1 + gamma2 - gamma12); for two identical
@@ -72,16 +71,16 @@ double jkr_pull_off_force_n(double work_of_adhesion_j_m2, double effective_radiu
 /// Impact speed below which JKR spheres stick (Thornton & Ning 1998): (1/2) m* v_s^2 equals the
 /// work of separation along the JKR curve from first contact to pull-off, 0.9355 F_c delta_c.
 /// For a sphere on a wall of its own density this is v_s = 1.84 (w^5 / (rho^3 E*^2 R*^5))^(1/6).
-double jkr_sticking_speed_m_s(double work_of_adhesion_j_m2, double effective_modulus_pa,
-                              double effective_radius_m, double effective_mass_kg);
+double jkr_sticking_speed_m_s(double work_of_adhesion_j_m2, double effective_modulus_pa, double effective_radius_m,
+                              double effective_mass_kg);
 /// Bond number: cohesive force over particle weight.
 double bond_number(double cohesive_force_n, double particle_weight_n);
 
 // ---- Fluids -------------------------------------------------------------------------------------
 
 /// Stokes terminal speed 2 (rho_p - rho_f) g R^2 / (9 mu); negative when the particle rises.
-double stokes_terminal_speed_m_s(double particle_density_kg_m3, double fluid_density_kg_m3,
-                                 double fluid_viscosity_pa_s, double particle_radius_m, double gravity_m_s2);
+double stokes_terminal_speed_m_s(double particle_density_kg_m3, double fluid_density_kg_m3, double fluid_viscosity_pa_s,
+                                 double particle_radius_m, double gravity_m_s2);
 /// Particle Reynolds number rho_f |v| d / mu (d the diameter).
 double particle_reynolds_number(double fluid_density_kg_m3, double speed_m_s, double particle_diameter_m,
                                 double fluid_viscosity_pa_s);
@@ -93,11 +92,11 @@ double schiller_naumann_drag_factor(double reynolds);
 double stokes_drag_relative_error(double reynolds);
 
 struct TerminalSettling {
-  double stokes_speed_m_s = 0.0;  ///< Stokes' law, signed (negative: rises)
-  double speed_m_s = 0.0;         ///< with the Schiller-Naumann drag, same sign
-  double reynolds = 0.0;          ///< at speed_m_s
-  double drag_factor = 1.0;       ///< schiller_naumann_drag_factor(reynolds)
-  int iterations = 0;             ///< Newton iterations taken
+  double stokes_speed_m_s = 0.0;         ///< Stokes' law, signed (negative: rises)
+  double speed_m_s = 0.0;                ///< with the Schiller-Naumann drag, same sign
+  double reynolds = 0.0;                 ///< at speed_m_s
+  double drag_factor = 1.0;              ///< schiller_naumann_drag_factor(reynolds)
+  int iterations = 0;                    ///< Newton iterations taken
   bool within_correlation_range = true;  ///< reynolds < kSchillerNaumannMaxReynolds
 };
 
@@ -105,20 +104,19 @@ struct TerminalSettling {
 /// v_Stokes; the left side is convex and increasing in |v|, so it converges monotonically).
 /// A result with Re above the correlation's range is reported (within_correlation_range = false),
 /// not thrown. rho_p must differ from rho_f.
-TerminalSettling settling_terminal_speed_with_correction(double particle_density_kg_m3,
-                                                         double fluid_density_kg_m3, double fluid_viscosity_pa_s,
-                                                         double particle_radius_m, double gravity_m_s2);
+TerminalSettling settling_terminal_speed_with_correction(double particle_density_kg_m3, double fluid_density_kg_m3,
+                                                         double fluid_viscosity_pa_s, double particle_radius_m,
+                                                         double gravity_m_s2);
 /// Collision Stokes number rho_p v d / (9 mu) (Gondret et al. 2002; d the diameter).
-double collision_stokes_number(double particle_density_kg_m3, double impact_speed_m_s,
-                               double particle_diameter_m, double fluid_viscosity_pa_s);
+double collision_stokes_number(double particle_density_kg_m3, double impact_speed_m_s, double particle_diameter_m,
+                               double fluid_viscosity_pa_s);
 
 // ---- Centrifuges --------------------------------------------------------------------------------
 
 /// Angular speed Omega = sqrt(n G / r) that gives n G at arm radius r.
 double centrifuge_angular_speed_rad_s(double gravity_factor, double gravity_m_s2, double arm_radius_m);
 /// Coriolis over centrifugal acceleration 2 Omega v / (n G) for a speed v in the rotating frame.
-double coriolis_ratio(double angular_speed_rad_s, double lab_speed_m_s, double gravity_factor,
-                      double gravity_m_s2);
+double coriolis_ratio(double angular_speed_rad_s, double lab_speed_m_s, double gravity_factor, double gravity_m_s2);
 /// Relative variation of the centrifugal acceleration over the model height, h / r.
 double gravity_variation_over_height(double model_height_m, double arm_radius_m);
 

@@ -89,7 +89,7 @@ const char* to_string(RestitutionModel::Source source);
 struct CollisionEstimate {
   MasterCurvePoint values;
   RestitutionModel::Source source = RestitutionModel::Source::master_curve;  ///< what was used
-  bool ended = true;     ///< false only when the solver could not finish (see message)
+  bool ended = true;  ///< false only when the solver could not finish (see message)
   std::string message;
   double rel_tol = 0.0;  ///< CVODE rel_tol when the solver was used, 0 otherwise
 };

@@ -77,11 +77,11 @@ struct MatchOptions {
 
 /// One condition at the candidate's optimum.
 struct ConditionMismatch {
-  Condition condition;                ///< required value at the candidate's scale variables
+  Condition condition;                    ///< required value at the candidate's scale variables
   std::optional<double> candidate_value;  ///< what the candidate (or the lab) provides
-  std::optional<double> log_ratio;    ///< ln(candidate / required); empty when unknown
-  std::optional<double> percent;      ///< 100 (candidate / required - 1)
-  int stage = 1;                      ///< 1: scale conditions (gravity, K), 2: the others
+  std::optional<double> log_ratio;        ///< ln(candidate / required); empty when unknown
+  std::optional<double> percent;          ///< 100 (candidate / required - 1)
+  int stage = 1;                          ///< 1: scale conditions (gravity, K), 2: the others
 };
 
 struct RestitutionSample {
@@ -106,7 +106,7 @@ struct RestitutionComparison {
   double time_unit_s = 0.0, scaled_time_unit_s = 0.0;
   double original_duration_over_time_unit = 0.0;  ///< longest collision (lowest speed) / T
   double scaled_duration_over_time_unit = 0.0;    ///< longest scaled collision / T'
-  std::string restitution_source;  ///< "master_curve", "solver" or "master_curve+solver"
+  std::string restitution_source;                 ///< "master_curve", "solver" or "master_curve+solver"
   std::vector<RestitutionSample> samples;
 };
 
@@ -116,7 +116,7 @@ struct OptimizerSummary {
   std::string start;                   ///< where the local search started
   std::string termination;             ///< NLopt's result of the last stage
   int evaluations = 0;
-  bool constraint_satisfied = true;    ///< the quasi-static hard limit holds at the optimum
+  bool constraint_satisfied = true;  ///< the quasi-static hard limit holds at the optimum
 };
 
 /// The probability that one condition is met within MatchOptions::tolerance, over the samples.
@@ -130,8 +130,8 @@ struct ConditionProbability {
 struct CandidateUncertainty {
   double objective_mean = 0.0;
   double objective_sd = 0.0;
-  double probability_best = 0.0;              ///< fraction of samples in which it has the smallest objective
-  double probability_beats_recommended = 0.0; ///< fraction in which its objective is below rank 1's
+  double probability_best = 0.0;               ///< fraction of samples in which it has the smallest objective
+  double probability_beats_recommended = 0.0;  ///< fraction in which its objective is below rank 1's
   /// probability_beats_recommended >= kIndistinguishableProbability (rank 1 itself: true).
   bool indistinguishable_from_best = false;
   std::vector<ConditionProbability> conditions;
@@ -148,8 +148,8 @@ inline constexpr double kObjectiveNoise = 1e-12;
 inline constexpr std::size_t kDetailedCandidates = 1000;
 
 struct CandidateMatch {
-  SceneMaterial material;  ///< source = provenance of every number
-  std::string category;    ///< database category ("" for a material given in the scene only)
+  SceneMaterial material;    ///< source = provenance of every number
+  std::string category;      ///< database category ("" for a material given in the scene only)
   bool is_original = false;  ///< the scene's own particle material (with its inline values)
   ScaleVariables scale;      ///< optimum
   std::vector<ConditionMismatch> mismatches;
@@ -160,7 +160,7 @@ struct CandidateMatch {
   /// member of the candidate's category: (mean of ln - ln required)^2 + sd^2 of that property's
   /// log among the database materials that know it (docs/ranking.md): an unknown is never free.
   double assumed_cost = 0.0;
-  int known_conditions = 0;      ///< conditions checked with the candidate's data
+  int known_conditions = 0;                     ///< conditions checked with the candidate's data
   std::vector<std::string> unknown_conditions;  ///< property names the candidate lacks (assumed)
   /// Empty with uncertainty_samples = 0, and past rank kDetailedCandidates.
   std::optional<CandidateUncertainty> uncertainty;
@@ -181,8 +181,8 @@ struct CandidateMatch {
   std::optional<RestitutionComparison> restitution;
   /// Names of candidates within near_tie_relative (at most 20; none past rank kDetailedCandidates).
   std::vector<std::string> near_tie_with;
-  std::size_t near_tie_count = 0;          ///< how many there are in all
-  std::vector<std::string> warnings;       ///< model validity of the scaled system
+  std::size_t near_tie_count = 0;     ///< how many there are in all
+  std::vector<std::string> warnings;  ///< model validity of the scaled system
   OptimizerSummary optimizer;
   int rank = 0;  ///< 1 = best
 };
@@ -190,10 +190,10 @@ struct CandidateMatch {
 /// The cost of an unknown property: the spread of its logarithm among the database materials of
 /// one category (docs/ranking.md).
 struct UnknownSpread {
-  std::string property;   ///< "damping_s", ...
-  std::string category;   ///< "" : over every category (the fallback)
-  int materials = 0;      ///< how many materials know it (0: the documented default)
-  double log_sd = 0.0;    ///< standard deviation of ln(value)
+  std::string property;            ///< "damping_s", ...
+  std::string category;            ///< "" : over every category (the fallback)
+  int materials = 0;               ///< how many materials know it (0: the documented default)
+  double log_sd = 0.0;             ///< standard deviation of ln(value)
   std::optional<double> log_mean;  ///< mean of ln(value); empty for the default
 };
 /// The spread used when fewer than two materials know a property: one decade.
@@ -206,9 +206,9 @@ struct MatchResult {
   int uncertainty_samples = 0;
   unsigned long long uncertainty_seed = 0;
   std::vector<UnknownSpread> unknown_spreads;  ///< those that were used
-  std::string ranking_rule;  ///< ties and demotions, in words
+  std::string ranking_rule;                    ///< ties and demotions, in words
   std::vector<std::string> free_variables;
-  std::string objective;  ///< the weighting, in words
+  std::string objective;                   ///< the weighting, in words
   std::vector<CandidateMatch> candidates;  ///< ranked, best first (all of them)
   /// The scene's own particle material as a candidate, always (rank 0 when the candidate filter
   /// leaves it out of the ranking).
@@ -222,8 +222,7 @@ std::optional<double> first_yield_speed_m_s(const SceneMaterial& material, doubl
 
 /// Optimises the scale variables for one candidate material (used for the particles and, when
 /// the scene has a wall, for the wall too: one lab material).
-CandidateMatch match_candidate(const Scene& scene, const SceneMaterial& candidate,
-                               const MatchOptions& options = {});
+CandidateMatch match_candidate(const Scene& scene, const SceneMaterial& candidate, const MatchOptions& options = {});
 
 /// Every candidate of the database (filtered by options.category or the scene's `candidates`)
 /// plus the scene's own particle material, ranked. Throws InputError for invalid options or a

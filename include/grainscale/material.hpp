@@ -25,22 +25,22 @@ const std::vector<std::string>& material_categories();
 
 /// A measured normal coefficient of restitution and the conditions of that measurement.
 struct MeasuredRestitution {
-  double value = 0.0;                ///< e, in (0, 1]
-  std::optional<double> speed_m_s;   ///< impact (relative) speed, > 0; empty if not stated
-  std::optional<double> radius_m;    ///< sphere radius, > 0; empty if not stated
+  double value = 0.0;               ///< e, in (0, 1]
+  std::optional<double> speed_m_s;  ///< impact (relative) speed, > 0; empty if not stated
+  std::optional<double> radius_m;   ///< sphere radius, > 0; empty if not stated
 };
 
 /// One row of the database. Empty optionals are unknown values (SQL NULL); empty source strings
 /// mean "no source". A value never comes without its source (validate() enforces it).
 struct Material {
   std::string name;
-  std::vector<std::string> aliases;  ///< other names; none may contain ';'
-  std::string category;              ///< one of material_categories()
-  double youngs_modulus_pa = 0.0;    ///< Y > 0
-  std::optional<double> poisson_ratio;  ///< nu in (-1, 0.5); empty e.g. for orthotropic woods
-  double density_kg_m3 = 0.0;        ///< rho > 0
-  std::optional<double> damping_s;   ///< viscoelastic dissipative constant A >= 0 [s]
-  std::optional<double> friction;    ///< Coulomb coefficient mu >= 0
+  std::vector<std::string> aliases;           ///< other names; none may contain ';'
+  std::string category;                       ///< one of material_categories()
+  double youngs_modulus_pa = 0.0;             ///< Y > 0
+  std::optional<double> poisson_ratio;        ///< nu in (-1, 0.5); empty e.g. for orthotropic woods
+  double density_kg_m3 = 0.0;                 ///< rho > 0
+  std::optional<double> damping_s;            ///< viscoelastic dissipative constant A >= 0 [s]
+  std::optional<double> friction;             ///< Coulomb coefficient mu >= 0
   std::optional<double> surface_energy_j_m2;  ///< JKR surface energy gamma >= 0 [J/m^2]
   std::optional<MeasuredRestitution> restitution;
   /// One-sigma uncertainty of A [s] (> 0), e.g. from the fit that produced it.
@@ -53,9 +53,9 @@ struct Material {
   /// compressive yield for ductile materials; compressive strength or H/3 for brittle ones; the
   /// source says which). Used for the onset of plastic collisions (docs/limits.md).
   std::optional<double> yield_strength_pa;
-  std::optional<double> yield_strength_uncertainty_pa;  ///< one sigma or half the source's range
+  std::optional<double> yield_strength_uncertainty_pa;    ///< one sigma or half the source's range
   std::optional<double> surface_energy_uncertainty_j_m2;  ///< one sigma or half the source's range
-  std::string source;                ///< source of Y, nu and rho; required
+  std::string source;                                     ///< source of Y, nu and rho; required
   std::string damping_source;
   std::string friction_source;
   std::string surface_energy_source;

@@ -105,7 +105,8 @@ class MaterialDatabase {
 
   /// Measured restitution coefficients: the shipped ones, then the user database's; of the
   /// material named `material` (its name as stored; case-insensitive) when given.
-  std::vector<RestitutionRecord> restitution_measurements(const std::optional<std::string>& material = std::nullopt) const;
+  std::vector<RestitutionRecord> restitution_measurements(
+      const std::optional<std::string>& material = std::nullopt) const;
   /// The lab fluids: shipped, then the user database's.
   std::vector<FluidRecord> fluids() const;
 

@@ -12,15 +12,15 @@ namespace grainscale {
 
 /// One measured normal coefficient of restitution of a sphere of `material`.
 struct RestitutionRecord {
-  std::string material;          ///< a database material name
-  std::string counterpart_kind;  ///< "same" (an equal sphere), "sphere" (of `counterpart`) or "wall"
-  std::string counterpart;       ///< the other sphere's or the wall's material ("" for same)
-  std::optional<double> impact_speed_m_s;  ///< relative normal impact speed, > 0
-  std::optional<double> radius_m;          ///< sphere radius, > 0
-  double restitution = 0.0;                ///< e in (0, 1]
+  std::string material;                           ///< a database material name
+  std::string counterpart_kind;                   ///< "same" (an equal sphere), "sphere" (of `counterpart`) or "wall"
+  std::string counterpart;                        ///< the other sphere's or the wall's material ("" for same)
+  std::optional<double> impact_speed_m_s;         ///< relative normal impact speed, > 0
+  std::optional<double> radius_m;                 ///< sphere radius, > 0
+  double restitution = 0.0;                       ///< e in (0, 1]
   std::optional<double> restitution_uncertainty;  ///< as the source states it, > 0
-  std::string source;      ///< citation, with table or figure
-  std::string provenance;  ///< "[V]", "[D]" or "[H]" (materials_db/README.md)
+  std::string source;                             ///< citation, with table or figure
+  std::string provenance;                         ///< "[V]", "[D]" or "[H]" (materials_db/README.md)
   std::string notes;
 
   /// True when speed and radius are both known: the record can enter a damping fit.

@@ -72,24 +72,24 @@ struct MismatchEntry {
 /// Each value is empty when the scene or the data do not allow it.
 struct PlanLimits {
   std::optional<double> original_max_impact_speed_m_s, lab_max_impact_speed_m_s;
-  std::optional<double> original_yield_speed_m_s, lab_yield_speed_m_s;  ///< first yield (von Mises)
+  std::optional<double> original_yield_speed_m_s, lab_yield_speed_m_s;        ///< first yield (von Mises)
   std::optional<double> original_settling_speed_m_s, lab_settling_speed_m_s;  ///< Schiller-Naumann
   std::optional<double> original_settling_reynolds, lab_settling_reynolds;
-  std::optional<double> original_stokes_number, lab_stokes_number;  ///< at the highest impact speed
+  std::optional<double> original_stokes_number, lab_stokes_number;            ///< at the highest impact speed
   std::optional<double> original_sticking_speed_m_s, lab_sticking_speed_m_s;  ///< JKR
-  std::optional<double> original_bond_number, lab_bond_number;  ///< JKR pull-off / weight
-  std::optional<double> coriolis_ratio;             ///< 2 Omega v' / (n G) at the highest lab speed
-  std::optional<double> gravity_variation;          ///< model height / arm radius
-  std::optional<double> particle_mass_kg;           ///< one lab particle
-  std::optional<double> bed_mass_kg;                ///< /lab/particle_count lab particles
-  std::vector<std::string> notes;                   ///< what was checked, in words
+  std::optional<double> original_bond_number, lab_bond_number;                ///< JKR pull-off / weight
+  std::optional<double> coriolis_ratio;     ///< 2 Omega v' / (n G) at the highest lab speed
+  std::optional<double> gravity_variation;  ///< model height / arm radius
+  std::optional<double> particle_mass_kg;   ///< one lab particle
+  std::optional<double> bed_mass_kg;        ///< /lab/particle_count lab particles
+  std::vector<std::string> notes;           ///< what was checked, in words
 };
 
 struct Plan {
   std::string scene_name, scene_description;
   bool default_scene = false;
   std::vector<Effect> effects;
-  ScaleVariables scale;   ///< of the recommended material
+  ScaleVariables scale;     ///< of the recommended material
   ScaleChoice scene_scale;  ///< the scene's scale variables (status, bounds) before the search
   std::string objective;
   std::string ranking_rule;
@@ -111,7 +111,7 @@ struct Plan {
   std::vector<LabCollision> lab_collisions;
   std::optional<double> min_frame_rate_hz;  ///< frames_per_collision / shortest lab collision
   int frames_per_collision = 10;
-  SimilarityReport naive;  ///< analyse_similarity at the recommended scale variables
+  SimilarityReport naive;               ///< analyse_similarity at the recommended scale variables
   std::vector<DatabasePoint> database;  ///< every row with a Poisson ratio
   std::vector<std::string> warnings;    ///< original and recommended scaled system
   PlanLimits limits;

@@ -23,16 +23,16 @@ struct SceneMaterial {
   double youngs_modulus_pa = 0.0;
   double poisson_ratio = 0.0;
   double density_kg_m3 = 0.0;
-  std::optional<double> damping_s;            ///< viscoelastic constant A [s]
-  std::optional<double> friction;             ///< Coulomb friction coefficient mu
-  std::optional<double> rolling_friction;     ///< rolling-friction coefficient mu_r
-  std::optional<double> surface_energy_j_m2;  ///< surface energy gamma [J/m^2]
-  std::string source;                         ///< provenance of the numbers
-  std::string category;                       ///< database category ("" for a material given inline only)
-  std::optional<double> damping_uncertainty_s;           ///< one sigma of A [s]
-  std::string damping_flag;                              ///< of a fitted A (material.hpp)
-  std::optional<double> yield_strength_pa;               ///< first yield [Pa] (docs/limits.md)
-  std::optional<double> surface_energy_uncertainty_j_m2; ///< one sigma of gamma [J/m^2]
+  std::optional<double> damping_s;                        ///< viscoelastic constant A [s]
+  std::optional<double> friction;                         ///< Coulomb friction coefficient mu
+  std::optional<double> rolling_friction;                 ///< rolling-friction coefficient mu_r
+  std::optional<double> surface_energy_j_m2;              ///< surface energy gamma [J/m^2]
+  std::string source;                                     ///< provenance of the numbers
+  std::string category;                                   ///< database category ("" for a material given inline only)
+  std::optional<double> damping_uncertainty_s;            ///< one sigma of A [s]
+  std::string damping_flag;                               ///< of a fitted A (material.hpp)
+  std::optional<double> yield_strength_pa;                ///< first yield [Pa] (docs/limits.md)
+  std::optional<double> surface_energy_uncertainty_j_m2;  ///< one sigma of gamma [J/m^2]
 
   ElasticMaterial elastic() const;
 };
@@ -68,7 +68,7 @@ struct LabLimits {
   std::optional<double> max_particle_radius_m;  ///< largest scaled particle radius allowed
   double centrifuge_min = 1.0;                  ///< centrifuge factor n range (n = 1: none)
   double centrifuge_max = 1.0;
-  std::optional<double> time_factor;            ///< lambda, only when it is free (no gravity)
+  std::optional<double> time_factor;  ///< lambda, only when it is free (no gravity)
   /// Arm radius of the centrifuge (to the model) [m]: the plan checks Coriolis accelerations and
   /// the gravity variation over the model height (docs/limits.md).
   std::optional<double> centrifuge_radius_m;
@@ -110,11 +110,11 @@ struct SimulationSpec {
   double periodic_length_m = 0.0;  ///< plane length, periodic (default: /lengths/system)
   double box_height_m = 0.0;       ///< initial box extent normal to the plane
   double duration_s = 0.0;
-  double averaging_from_s = 0.0;   ///< profiles averaged over [from, duration)
-  double block_s = 0.0;            ///< one block average per block (default (duration - from) / 40)
-  double sample_s = 0.0;           ///< one sample per sample inside a block (default block / 25)
-  double profile_bin_m = 0.0;      ///< density-profile bin width (default: the particle diameter)
-  double profile_top_m = 0.0;      ///< bins cover [0, top) above the base (default: box_height)
+  double averaging_from_s = 0.0;  ///< profiles averaged over [from, duration)
+  double block_s = 0.0;           ///< one block average per block (default (duration - from) / 40)
+  double sample_s = 0.0;          ///< one sample per sample inside a block (default block / 25)
+  double profile_bin_m = 0.0;     ///< density-profile bin width (default: the particle diameter)
+  double profile_top_m = 0.0;     ///< bins cover [0, top) above the base (default: box_height)
   int size_classes = 16;
   RadiusBinning radius_binning = RadiusBinning::snap;
   double steps_per_collision = 40.0;
@@ -136,12 +136,12 @@ struct Scene {
   bool radius_given_as_diameter = false;  ///< report the diameter as the user gave it
   std::optional<SceneMaterial> wall;
   std::optional<Fluid> fluid;
-  std::vector<NamedLength> lengths;    ///< scene lengths other than the particle radius
+  std::vector<NamedLength> lengths;         ///< scene lengths other than the particle radius
   std::optional<SpeedRange> impact_speeds;  ///< required in scene files with viscoelastic
   std::vector<double> observation_times_s;
   LabLimits lab;
   std::optional<CandidateFilter> candidates;  ///< empty: every database row with a Poisson ratio
-  std::optional<SimulationSpec> simulation;  ///< only `grainscale simulate` reads it
+  std::optional<SimulationSpec> simulation;   ///< only `grainscale simulate` reads it
   /// /criterion: the end of a collision for every verb that solves one (docs/scene.md); empty:
   /// the verb's flag, else the one default, kDefaultEndCriterion (collision.hpp).
   std::optional<EndCriterion> criterion;
@@ -155,8 +155,7 @@ struct Scene {
 /// Parses a scene document. `origin` (a file name) prefixes every message. Throws InputError
 /// with the JSON pointer for malformed JSON, wrong types, unknown keys, missing values, unit
 /// strings of the wrong dimension, out-of-range values and unused effect parameters.
-Scene parse_scene(const std::string& json_text, const MaterialResolver& resolver,
-                  const std::string& origin = "");
+Scene parse_scene(const std::string& json_text, const MaterialResolver& resolver, const std::string& origin = "");
 /// Reads and parses a scene file (InputError when it cannot be read).
 Scene load_scene(const std::string& path, const MaterialResolver& resolver);
 

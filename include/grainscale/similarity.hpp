@@ -121,7 +121,7 @@ struct ScaledTime {
 struct CollisionComparison {
   std::string pair;  ///< "particle-particle" or "particle-wall"
   double impact_speed_m_s = 0.0;
-  double scaled_impact_speed_m_s = 0.0;  ///< g alpha / lambda
+  double scaled_impact_speed_m_s = 0.0;     ///< g alpha / lambda
   CollisionResult original, scaled, naive;  ///< each carries its beta and restitution
   double original_duration_s = 0.0;
   double scaled_duration_s = 0.0;
@@ -135,7 +135,7 @@ struct NaiveScaling {
   /// so the factor is alpha^(-1) (alpha/lambda)^(1/5): alpha^(-9/10) with gravity and n = 1.
   std::optional<double> beta_factor_formula;
   std::vector<CollisionComparison> collisions;  ///< empty unless viscoelastic is listed
-  std::string note;  ///< why no collisions were solved, when none were
+  std::string note;                             ///< why no collisions were solved, when none were
 };
 
 struct SimilarityOptions {

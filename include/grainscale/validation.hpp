@@ -17,12 +17,11 @@ namespace grainscale {
 void require(bool ok, const std::string& field, double value, const std::string& rule, const char* unit = "",
              const std::string& context = "");
 /// The same for an integer value (printed exactly).
-void require_integer(bool ok, const std::string& field, long long value, const std::string& rule,
-                     const char* unit = "", const std::string& context = "");
+void require_integer(bool ok, const std::string& field, long long value, const std::string& rule, const char* unit = "",
+                     const std::string& context = "");
 
 /// value finite and > 0 ("must be a finite number > 0").
-void require_positive(const std::string& field, double value, const char* unit = "",
-                      const std::string& context = "");
+void require_positive(const std::string& field, double value, const char* unit = "", const std::string& context = "");
 /// value finite and >= 0 ("must be a finite number >= 0").
 void require_non_negative(const std::string& field, double value, const char* unit = "",
                           const std::string& context = "");

@@ -28,7 +28,7 @@ struct VerletResult {
   double duration = 0.0;     ///< interpolated s_end
   double max_overlap = 0.0;  ///< largest x at a step (no sub-step refinement, as in DEM)
   long steps = 0;
-  long force_evals = 0;      ///< one per step
+  long force_evals = 0;  ///< one per step
 };
 
 /// Half-step velocity form (as in LAMMPS/LIGGGHTS): v += a dt/2; x += v dt; a = a(x, v);

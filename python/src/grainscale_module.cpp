@@ -77,7 +77,8 @@ Database open_database(const std::optional<std::string>& path) {
   return Database{std::make_shared<const MaterialDatabase>(options)};
 }
 
-std::string list_json(const Database& d, const std::optional<std::string>& category, const std::optional<std::string>& origin) {
+std::string list_json(const Database& d, const std::optional<std::string>& category,
+                      const std::optional<std::string>& origin) {
   MaterialFilter filter;
   filter.category = category;
   if (origin) {
@@ -94,7 +95,8 @@ std::string show_json(const Database& d, const std::string& name) {
   return material_details_json(m, d.db->restitution_measurements(m.name));
 }
 
-std::string search_json(const Database& d, double elastic_constant_m2_s2, std::optional<double> tolerance, std::size_t top) {
+std::string search_json(const Database& d, double elastic_constant_m2_s2, std::optional<double> tolerance,
+                        std::size_t top) {
   const auto matches = d.db->search_by_elastic_constant(elastic_constant_m2_s2, tolerance, top);
   return elastic_search_json(elastic_constant_m2_s2, tolerance, matches, materials_without_poisson_ratio(*d.db));
 }
@@ -116,7 +118,8 @@ SceneHandle parse_scene_text(const std::string& text, const Database& d, const s
 }
 
 SceneHandle default_scene(const Database& d) {
-  return SceneHandle{parse_scene(default_plan_scene_json(), database_material_resolver(d.db), "(embedded default scene)"),
+  return SceneHandle{parse_scene(default_plan_scene_json(), database_material_resolver(d.db),
+                                 "(embedded default scene)"),
                      d, true};
 }
 
@@ -213,9 +216,9 @@ std::vector<EndCriterion> criteria_of(const std::string& name) {
   return {criterion_of(name)};
 }
 
-std::string collide_json(std::optional<double> beta, BodyArgs b1, BodyArgs b2, bool wall,
-                         std::optional<double> speed, const std::string& criterion, const std::string& method,
-                         double rel_tol, long max_steps, const std::optional<std::string>& db) {
+std::string collide_json(std::optional<double> beta, BodyArgs b1, BodyArgs b2, bool wall, std::optional<double> speed,
+                         const std::string& criterion, const std::string& method, double rel_tol, long max_steps,
+                         const std::optional<std::string>& db) {
   CollisionRequest request;
   request.beta = beta;
   request.criteria = criteria_of(criterion);
@@ -310,10 +313,10 @@ py::dict master_curve_arrays(const DoubleArray& beta, const std::string& criteri
 // ---- calibration -----------------------------------------------------------------------------
 
 std::string fit_damping_json(const std::vector<double>& speeds, const std::vector<double>& restitutions,
-                             const std::optional<std::vector<double>>& sigma, BodyArgs body, std::optional<double> radius2,
-                             bool wall, const std::string& criterion, const std::string& model,
-                             std::optional<double> min_damping, std::optional<double> max_damping,
-                             const std::optional<std::string>& db) {
+                             const std::optional<std::vector<double>>& sigma, BodyArgs body,
+                             std::optional<double> radius2, bool wall, const std::string& criterion,
+                             const std::string& model, std::optional<double> min_damping,
+                             std::optional<double> max_damping, const std::optional<std::string>& db) {
   if (speeds.size() != restitutions.size() || (sigma && sigma->size() != speeds.size())) {
     throw InputError("speeds, restitutions and sigma must have the same length (" + std::to_string(speeds.size()) +
                      ", " + std::to_string(restitutions.size()) +
@@ -361,13 +364,15 @@ PyObject* new_exception(py::module_& m, const char* name, PyObject* bases, const
 
 void register_exceptions(py::module_& m) {
   static PyObject* error = new_exception(m, "Error", PyExc_Exception, "Base of every grainscale error.");
-  static PyObject* input = new_exception(m, "InputError", py::make_tuple(py::handle(error), py::handle(PyExc_ValueError)).release().ptr(),
-                                         "Bad input: the message names the field, the value and what is allowed.");
+  static PyObject* input =
+      new_exception(m, "InputError", py::make_tuple(py::handle(error), py::handle(PyExc_ValueError)).release().ptr(),
+                    "Bad input: the message names the field, the value and what is allowed.");
   static PyObject* computation =
-      new_exception(m, "ComputationError", py::make_tuple(py::handle(error), py::handle(PyExc_RuntimeError)).release().ptr(),
+      new_exception(m, "ComputationError",
+                    py::make_tuple(py::handle(error), py::handle(PyExc_RuntimeError)).release().ptr(),
                     "A failure while computing (I/O, solver, database).");
-  static PyObject* database = new_exception(m, "DatabaseError", computation,
-                                            "A materials database could not be opened, read or written.");
+  static PyObject* database =
+      new_exception(m, "DatabaseError", computation, "A materials database could not be opened, read or written.");
   static PyObject* solver = new_exception(m, "SolverError", computation, "A numerical solver failed.");
   py::register_exception_translator([](std::exception_ptr p) {
     try {
@@ -417,18 +422,17 @@ PYBIND11_MODULE(_grainscale, m) {
           return match_json(s, top, RankingArgs{category, restitution, criterion, samples, seed, tolerance});
         });
   py::class_<PlanHandle>(m, "_Plan").def("render", &PlanHandle::render, py::arg("format"));
-  m.def("_make_plan",
-        [](const SceneHandle& s, std::size_t top, int frames, std::optional<std::string> category, std::string restitution,
-           std::optional<std::string> criterion, int samples, unsigned long long seed, double tolerance) {
-          return make_plan_handle(s, top, frames, RankingArgs{category, restitution, criterion, samples, seed, tolerance});
-        });
+  m.def("_make_plan", [](const SceneHandle& s, std::size_t top, int frames, std::optional<std::string> category,
+                         std::string restitution, std::optional<std::string> criterion, int samples,
+                         unsigned long long seed, double tolerance) {
+    return make_plan_handle(s, top, frames, RankingArgs{category, restitution, criterion, samples, seed, tolerance});
+  });
 
-  m.def("_collide_json",
-        [](std::optional<double> beta, BodyArgs b1, BodyArgs b2, bool wall, std::optional<double> speed,
-           const std::string& criterion, const std::string& method, double rel_tol, long max_steps,
-           const std::optional<std::string>& db) {
-          return collide_json(beta, std::move(b1), std::move(b2), wall, speed, criterion, method, rel_tol, max_steps, db);
-        });
+  m.def("_collide_json", [](std::optional<double> beta, BodyArgs b1, BodyArgs b2, bool wall,
+                            std::optional<double> speed, const std::string& criterion, const std::string& method,
+                            double rel_tol, long max_steps, const std::optional<std::string>& db) {
+    return collide_json(beta, std::move(b1), std::move(b2), wall, speed, criterion, method, rel_tol, max_steps, db);
+  });
   py::class_<BodyArgs>(m, "_Body")
       .def(py::init<>())
       .def_readwrite("material", &BodyArgs::material)
@@ -446,8 +450,9 @@ PYBIND11_MODULE(_grainscale, m) {
   m.attr("master_curve_beta_max") = master_curve_beta_max();
 
   m.def("_restitution", &restitution_array, py::arg("beta"), py::arg("criterion"));
-  m.def("_restitution_scalar",
-        [](double beta, const std::string& criterion) { return master_curve_restitution(beta, criterion_of(criterion)); });
+  m.def("_restitution_scalar", [](double beta, const std::string& criterion) {
+    return master_curve_restitution(beta, criterion_of(criterion));
+  });
   m.def("_master_curve_point", [](double beta, const std::string& criterion) {
     const MasterCurvePoint p = master_curve(beta, criterion_of(criterion));
     return py::make_tuple(p.restitution, p.dissipated_fraction, p.duration, p.max_overlap);

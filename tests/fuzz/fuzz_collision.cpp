@@ -28,10 +28,22 @@ constexpr long kMaxSteps = 4000;
 // A double that is often one of the values that break numerics, and otherwise either raw bits
 // or `typical` times a power of ten in [1e-40, 1e40].
 double pick(FuzzedDataProvider& in, double typical) {
-  static constexpr double kSpecial[] = {
-      std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
-      -std::numeric_limits<double>::infinity(), 0.0, -0.0, std::numeric_limits<double>::denorm_min(),
-      DBL_MIN, DBL_MAX, -DBL_MAX, 1e-300, 1e300, -1.0, 1.0, 0.5, 0.4999999999999999, -0.9999999999999999};
+  static constexpr double kSpecial[] = {std::numeric_limits<double>::quiet_NaN(),
+                                        std::numeric_limits<double>::infinity(),
+                                        -std::numeric_limits<double>::infinity(),
+                                        0.0,
+                                        -0.0,
+                                        std::numeric_limits<double>::denorm_min(),
+                                        DBL_MIN,
+                                        DBL_MAX,
+                                        -DBL_MAX,
+                                        1e-300,
+                                        1e300,
+                                        -1.0,
+                                        1.0,
+                                        0.5,
+                                        0.4999999999999999,
+                                        -0.9999999999999999};
   switch (in.ConsumeIntegralInRange<int>(0, 3)) {
     case 0: return kSpecial[in.ConsumeIntegralInRange<std::size_t>(0, std::size(kSpecial) - 1)];
     case 1: return in.ConsumeFloatingPoint<double>();
@@ -73,12 +85,12 @@ void check_result(const grainscale::PhysicalCollision& c) {
   require_valid(std::isfinite(s.tau0_s) && s.tau0_s > 0.0, "tau0 not finite and > 0");
   require_valid(std::isfinite(s.force0_n) && s.force0_n > 0.0, "force0 not finite and > 0");
   const grainscale::CollisionResult& r = c.result;
-  require_valid(r.solver.steps <= kMaxSteps, "took " + std::to_string(r.solver.steps) + " steps, limit " +
-                                           std::to_string(kMaxSteps));
+  require_valid(r.solver.steps <= kMaxSteps,
+                "took " + std::to_string(r.solver.steps) + " steps, limit " + std::to_string(kMaxSteps));
   if (r.ended) {
     require_valid(r.termination == grainscale::Termination::ended, "ended but termination is not 'ended'");
     require_valid(std::isfinite(r.restitution) && r.restitution >= 0.0 && r.restitution <= 1.0,
-            "restitution outside [0, 1]: " + std::to_string(r.restitution));
+                  "restitution outside [0, 1]: " + std::to_string(r.restitution));
     require_valid(std::isfinite(c.duration_s) && c.duration_s > 0.0, "duration not finite and > 0");
     require_valid(std::isfinite(c.max_overlap_m) && c.max_overlap_m > 0.0, "max overlap not finite and > 0");
     require_valid(std::isfinite(c.peak_force_n) && c.peak_force_n > 0.0, "peak force not finite and > 0");
@@ -107,8 +119,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const EndCriterion criterion = in.ConsumeBool() ? EndCriterion::overlap : EndCriterion::force;
 
   char buf[120];
-  std::snprintf(buf, sizeof buf, " radius1=%.17g radius2=%.17g wall=%d speed=%.17g criterion=%s", r1, r2, wall,
-                speed, to_string(criterion));
+  std::snprintf(buf, sizeof buf, " radius1=%.17g radius2=%.17g wall=%d speed=%.17g criterion=%s", r1, r2, wall, speed,
+                to_string(criterion));
   g_inputs = "body 1 " + describe(m1) + ", body 2 " + describe(m2) + buf;
   fuzz::accepts_or_rejects([&] {
     const Body a = Body::sphere(m1, r1);

@@ -19,12 +19,11 @@ void require_same_rows(const std::vector<Material>& a, const std::vector<Materia
   require(a.size() == b.size(), std::string("row count changed in the round trip via ") + via);
   for (std::size_t i = 0; i < a.size(); ++i) {
     // The writers print shortest round-trip numbers, so values come back bit-identical.
-    const bool same = a[i].name == b[i].name && a[i].aliases == b[i].aliases &&
-                      a[i].category == b[i].category && a[i].youngs_modulus_pa == b[i].youngs_modulus_pa &&
-                      a[i].poisson_ratio == b[i].poisson_ratio && a[i].density_kg_m3 == b[i].density_kg_m3 &&
-                      a[i].damping_s == b[i].damping_s && a[i].friction == b[i].friction &&
-                      a[i].surface_energy_j_m2 == b[i].surface_energy_j_m2 && a[i].source == b[i].source &&
-                      a[i].notes == b[i].notes;
+    const bool same = a[i].name == b[i].name && a[i].aliases == b[i].aliases && a[i].category == b[i].category &&
+                      a[i].youngs_modulus_pa == b[i].youngs_modulus_pa && a[i].poisson_ratio == b[i].poisson_ratio &&
+                      a[i].density_kg_m3 == b[i].density_kg_m3 && a[i].damping_s == b[i].damping_s &&
+                      a[i].friction == b[i].friction && a[i].surface_energy_j_m2 == b[i].surface_energy_j_m2 &&
+                      a[i].source == b[i].source && a[i].notes == b[i].notes;
     require(same, std::string("row ") + std::to_string(i + 1) + " changed in the round trip via " + via);
   }
 }

@@ -39,8 +39,14 @@ struct Collision {
   long double tol;
   std::vector<Q> u, v, s, w, a, b, c, d;  // series; a=u^2, b=u^4, c=u^2 v, d=u^2 v^2
   Collision(Q beta_, int P_, long double tol_) : beta(beta_), P(P_), tol(tol_) {
-    u.resize(P + 1); v.resize(P + 1); s.resize(P + 1); w.resize(P + 1);
-    a.resize(P + 1); b.resize(P + 1); c.resize(P + 1); d.resize(P + 1);
+    u.resize(P + 1);
+    v.resize(P + 1);
+    s.resize(P + 1);
+    w.resize(P + 1);
+    a.resize(P + 1);
+    b.resize(P + 1);
+    c.resize(P + 1);
+    d.resize(P + 1);
   }
   // Taylor coefficients at the current point (u[0], v[0], s[0], w[0] set by caller)
   void series() {
@@ -67,12 +73,14 @@ struct Collision {
     for (int k = (int)cf.size() - 2; k >= 0; --k) r = r * t + cf[k];
     return r;
   }
-  struct State { Q u, v, s, w; };
+  struct State {
+    Q u, v, s, w;
+  };
   State at(Q t) const { return {horner(u, t), horner(v, t), horner(s, t), horner(w, t)}; }
   // event functions
-  Q G(const State& z) const { return (Q)5 / 4 * z.u * z.u + beta * z.v; }      // force / u
-  Q F(const State& z) const { return z.u * G(z); }                            // total force
-  Q dF(const State& z) const {                                                // dF/dsigma
+  Q G(const State& z) const { return (Q)5 / 4 * z.u * z.u + beta * z.v; }  // force / u
+  Q F(const State& z) const { return z.u * G(z); }                         // total force
+  Q dF(const State& z) const {                                             // dF/dsigma
     Q up = z.v / 2;
     Q vp = -(Q)5 / 4 * z.u * z.u * z.u * z.u - beta * z.u * z.u * z.v;
     return up * G(z) + z.u * ((Q)5 / 2 * z.u * up + beta * vp);
@@ -84,7 +92,10 @@ struct Collision {
     for (int ic = 0; ic < 2; ++ic) {
       const std::vector<Q>& cf = *comp[ic];
       long double S = 0, hp = (long double)hprev, pw = 1;
-      for (int k = 0; k <= P; ++k) { S = std::max(S, fabsl((long double)cf[k]) * pw); pw *= hp; }
+      for (int k = 0; k <= P; ++k) {
+        S = std::max(S, fabsl((long double)cf[k]) * pw);
+        pw *= hp;
+      }
       // radius estimate from the last SIX coefficients: at sigma = 0 the elastic series have gaps
       // of 5 (u ~ sigma^(1+5k), v ~ sigma^(5k) for beta = 0), so looking at only the last two can
       // see nothing but the tiny beta-terms and overestimate the step.
@@ -98,27 +109,44 @@ struct Collision {
     return (Q)h;
   }
   // root of g(at(t)) in [t0,t1] with g(t0), g(t1) of opposite sign (Illinois)
-  template <class Fn> Q root(Fn g, Q t0, Q t1, Q g0, Q g1) const {
+  template <class Fn>
+  Q root(Fn g, Q t0, Q t1, Q g0, Q g1) const {
     int side = 0;
     for (int it = 0; it < 400; ++it) {
       Q t = (t0 * g1 - t1 * g0) / (g1 - g0);
       if (!(t > t0 && t < t1)) t = (t0 + t1) / 2;
       Q gt = g(at(t));
       if (gt == 0) return t;
-      if ((gt > 0) == (g0 > 0)) { t0 = t; g0 = gt; if (side == -1) g1 /= 2; side = -1; }
-      else { t1 = t; g1 = gt; if (side == 1) g0 /= 2; side = 1; }
+      if ((gt > 0) == (g0 > 0)) {
+        t0 = t;
+        g0 = gt;
+        if (side == -1) g1 /= 2;
+        side = -1;
+      } else {
+        t1 = t;
+        g1 = gt;
+        if (side == 1) g0 /= 2;
+        side = 1;
+      }
       if (t1 - t0 <= (Q)1e-33 * qabs(t1)) break;
     }
     return (t0 * g1 - t1 * g0) / (g1 - g0);
   }
 };
 
-struct Row { Result ov, fo; Q xmax = 0, fmax = 0; bool have_xmax = false, have_fmax = false; };
+struct Row {
+  Result ov, fo;
+  Q xmax = 0, fmax = 0;
+  bool have_xmax = false, have_fmax = false;
+};
 
 static Row solve(Q beta, int P, long double tol, long maxsteps) {
   Collision C(beta, P, tol);
   Row row;
-  C.u[0] = 0; C.v[0] = 1; C.s[0] = 0; C.w[0] = 0;
+  C.u[0] = 0;
+  C.v[0] = 1;
+  C.s[0] = 0;
+  C.w[0] = 0;
   Q h = (Q)0.1;
   bool force_done = (beta == 0);
   const int NSUB = 8;
@@ -141,43 +169,70 @@ static Row solve(Q beta, int P, long double tol, long maxsteps) {
         // overlap end inside [t0,t1]: locate it first and clip the sub-interval there, so the
         // other events (in particular F = 0, which is quadratic in u) are searched before it only
         tu = (u1 == 0) ? t1 : C.root([](const Collision::State& z) { return z.u; }, t0, t1, u0, u1);
-        t1 = tu; z1 = C.at(tu); z1.u = 0; u1 = 0;
+        t1 = tu;
+        z1 = C.at(tu);
+        z1.u = 0;
+        u1 = 0;
       }
       Q v1 = z1.v, dF1 = C.dF(z1), G1 = C.G(z1);
       if (!row.have_xmax && v0 > 0 && v1 <= 0) {
         Q tr = (v1 == 0) ? t1 : C.root([](const Collision::State& z) { return z.v; }, t0, t1, v0, v1);
         Collision::State zr = C.at(tr);
-        row.xmax = zr.u * zr.u; row.have_xmax = true;
+        row.xmax = zr.u * zr.u;
+        row.have_xmax = true;
       }
       if (dF0 > 0 && dF1 <= 0) {
         const Collision* pc = &C;
         Q tr = (dF1 == 0) ? t1 : C.root([pc](const Collision::State& z) { return pc->dF(z); }, t0, t1, dF0, dF1);
         Q f = C.F(C.at(tr));
-        if (!row.have_fmax || f > row.fmax) { row.fmax = f; row.have_fmax = true; }
+        if (!row.have_fmax || f > row.fmax) {
+          row.fmax = f;
+          row.have_fmax = true;
+        }
       }
       if (!force_done && G0 > 0 && G1 <= 0) {
         const Collision* pc = &C;
         Q tr = (G1 == 0) ? t1 : C.root([pc](const Collision::State& z) { return pc->G(z); }, t0, t1, G0, G1);
         Collision::State zr = C.at(tr);
-        row.fo.ok = true; row.fo.v_end = zr.v; row.fo.eps = -zr.v;
-        row.fo.x_end = zr.u * zr.u; row.fo.w_end = zr.w;
-        row.fo.D = zr.w + zr.u * zr.u * zr.u * zr.u * zr.u; row.fo.s_end = zr.s; row.fo.steps = n + 1;
+        row.fo.ok = true;
+        row.fo.v_end = zr.v;
+        row.fo.eps = -zr.v;
+        row.fo.x_end = zr.u * zr.u;
+        row.fo.w_end = zr.w;
+        row.fo.D = zr.w + zr.u * zr.u * zr.u * zr.u * zr.u;
+        row.fo.s_end = zr.s;
+        row.fo.steps = n + 1;
         force_done = true;
       }
       if (cross_u) {
         Collision::State zr = C.at(tu);
-        row.ov.ok = true; row.ov.v_end = zr.v; row.ov.eps = -zr.v; row.ov.x_end = 0; row.ov.w_end = zr.w;
-        row.ov.D = zr.w; row.ov.s_end = zr.s; row.ov.steps = n + 1;
+        row.ov.ok = true;
+        row.ov.v_end = zr.v;
+        row.ov.eps = -zr.v;
+        row.ov.x_end = 0;
+        row.ov.w_end = zr.w;
+        row.ov.D = zr.w;
+        row.ov.s_end = zr.s;
+        row.ov.steps = n + 1;
         ended = true;
       }
-      t0 = t1; v0 = v1; dF0 = dF1; G0 = G1; u0 = u1;
+      t0 = t1;
+      v0 = v1;
+      dF0 = dF1;
+      G0 = G1;
+      u0 = u1;
     }
     if (ended) break;
     Collision::State zh = C.at(h);
-    C.u[0] = zh.u; C.v[0] = zh.v; C.s[0] = zh.s; C.w[0] = zh.w;
+    C.u[0] = zh.u;
+    C.v[0] = zh.v;
+    C.s[0] = zh.s;
+    C.w[0] = zh.w;
   }
   if (!row.ov.ok) row.ov.why = "step limit";
-  if (beta == 0) { row.fo = row.ov; }
+  if (beta == 0) {
+    row.fo = row.ov;
+  }
   return row;
 }
 
@@ -191,9 +246,8 @@ int main(int argc, char** argv) {
   int P = argc > 1 ? atoi(argv[1]) : 40;
   long double tol = argc > 2 ? strtold(argv[2], nullptr) : 1e-32L;
   int digits = argc > 3 ? atoi(argv[3]) : 30;
-  const char* grid[] = {"0", "1e-12", "1e-10", "1e-8", "1e-6", "1e-5", "1e-4", "1e-3", "3e-3", "0.01",
-                        "0.03", "0.1", "0.3", "0.5", "1", "2", "3", "5", "10", "20", "30", "100",
-                        "1000", "1e4"};
+  const char* grid[] = {"0",   "1e-12", "1e-10", "1e-8", "1e-6", "1e-5", "1e-4", "1e-3", "3e-3", "0.01", "0.03", "0.1",
+                        "0.3", "0.5",   "1",     "2",    "3",    "5",    "10",   "20",   "30",   "100",  "1000", "1e4"};
   int nb = sizeof grid / sizeof grid[0];
   if (argc > 4) nb = std::min(nb, atoi(argv[4]));
   printf("beta,criterion,restitution,dissipated_fraction,duration,max_overlap,peak_force\n");
@@ -203,13 +257,16 @@ int main(int argc, char** argv) {
     const Result* res[2] = {&r.ov, &r.fo};
     const char* name[2] = {"overlap", "force"};
     for (int k = 0; k < 2; ++k) {
-      if (!res[k]->ok) { fprintf(stderr, "beta=%s %s FAILED: %s\n", grid[i], name[k], res[k]->why.c_str()); continue; }
+      if (!res[k]->ok) {
+        fprintf(stderr, "beta=%s %s FAILED: %s\n", grid[i], name[k], res[k]->why.c_str());
+        continue;
+      }
       // energy balance check (with cancellation, diagnostics only): eps^2 + D - 1
       Q bal = res[k]->eps * res[k]->eps + res[k]->D - 1;
       fprintf(stderr, "beta=%s %s steps=%ld balance=%s\n", grid[i], name[k], res[k]->steps, fmt(bal, 3).c_str());
       printf("%s,%s,%s,%s,%s,%s,%s\n", grid[i], name[k], fmt(res[k]->eps, digits).c_str(),
-             fmt(res[k]->D, digits).c_str(), fmt(res[k]->s_end, digits).c_str(),
-             fmt(r.xmax, digits).c_str(), fmt(r.fmax, digits).c_str());
+             fmt(res[k]->D, digits).c_str(), fmt(res[k]->s_end, digits).c_str(), fmt(r.xmax, digits).c_str(),
+             fmt(r.fmax, digits).c_str());
       fflush(stdout);
     }
   }
