@@ -152,12 +152,7 @@ MaterialResolver cli_material_resolver(const MaterialDbFlags& flags) {
   return database_material_resolver(std::make_shared<const MaterialDatabase>(open_materials_for_reading(flags)));
 }
 
-std::string short_number(double value, int digits) {
-  if (!std::isfinite(value)) return std::isnan(value) ? "nan" : (value > 0 ? "inf" : "-inf");
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, value);
-  return buf;
-}
+std::string short_number(double value, int digits) { return format_significant(value, digits); }
 
 void require_top(long top) {
   if (top < 1 || top > 1000) {

@@ -416,9 +416,10 @@ std::vector<std::string> lammps_model_warnings(const GranularSystem& s) {
     const double re = particle_reynolds_number(s.fluid.density_kg_m3, v, 2.0 * rmax, s.fluid.viscosity_pa_s);
     const double error = stokes_drag_relative_error(re);
     if (error > 0.01) {
-      out.push_back("particle Reynolds number " + num(re) + " at the Stokes terminal speed " + num(v) +
-                    " m/s of the largest spheres (R = " + num(rmax) + " m): Stokes' law underestimates the drag by " +
-                    num(100.0 * error) + " % (Schiller-Naumann, docs/limits.md)");
+      out.push_back("particle Reynolds number " + format_significant(re, 3) + " at the Stokes terminal speed " +
+                    format_significant(v, 3) + " m/s of the largest spheres (R = " + format_significant(rmax, 3) +
+                    " m): Stokes' law underestimates the drag by " + format_significant(100.0 * error, 3) +
+                    " % (Schiller-Naumann, docs/limits.md)");
     }
   }
   return out;

@@ -6,6 +6,7 @@
 #include <cfloat>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 namespace grainscale {
@@ -46,6 +47,13 @@ std::string format_number(double value) {
     const auto end = std::to_chars(buf, buf + sizeof buf, value, std::chars_format::general, precision).ptr;
     if (!power_of_two || precision >= 17 || reads_back(buf, end, value)) return std::string(buf, end);
   }
+}
+
+std::string format_significant(double value, int digits) {
+  if (!std::isfinite(value)) return std::isnan(value) ? "nan" : (value > 0 ? "inf" : "-inf");
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*g", std::clamp(digits, 1, 17), value);
+  return buf;
 }
 
 namespace {

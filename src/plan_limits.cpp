@@ -14,11 +14,7 @@
 namespace grainscale::detail {
 namespace {
 
-std::string brief(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
+std::string brief(double v) { return format_significant(v, 3); }
 
 ContactPair equal_spheres(const SceneMaterial& m, double radius_m) {
   const Body b = Body::sphere(m.elastic(), radius_m);

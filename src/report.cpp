@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "grainscale/error.hpp"
+#include "grainscale/numeric_format.hpp"
 #include "grainscale/terminal_text.hpp"
 
 namespace grainscale {
@@ -18,12 +19,7 @@ namespace {
 
 using ojson = nlohmann::ordered_json;
 
-std::string num(double v, int digits = 4) {
-  if (!std::isfinite(v)) return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
+std::string num(double v, int digits = 4) { return format_significant(v, digits); }
 
 std::string signed_percent(double p) {
   char buf[40];

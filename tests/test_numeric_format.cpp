@@ -4,6 +4,8 @@
 #include <catch2/catch.hpp>
 
 #include <cfloat>
+#include <cmath>
+#include <limits>
 #include <string>
 
 #include "cli_runner.hpp"
@@ -100,4 +102,19 @@ TEST_CASE("an empty flag value is refused, never read as 0 or as the default") {
     CHECK(r.exit_code == 2);
     CHECK_THAT(r.err, Contains("the value is empty"));
   }
+}
+
+// format_significant is printf's %.*g (C11 7.21.6.1): `digits` significant digits, rounded to
+// nearest; the expected strings are worked out by hand from the values.
+TEST_CASE("format_significant: printf %g to the given significant digits, nan and inf named") {
+  using grainscale::format_significant;
+  CHECK(format_significant(0.2942811647999999, 3) == "0.294");
+  CHECK(format_significant(6.079810375626882, 3) == "6.08");
+  CHECK(format_significant(0.019463039999999997, 3) == "0.0195");
+  CHECK(format_significant(1.95e-5, 3) == "1.95e-05");
+  CHECK(format_significant(2.06e11, 4) == "2.06e+11");
+  CHECK(format_significant(-0.5, 6) == "-0.5");
+  CHECK(format_significant(std::nan(""), 3) == "nan");
+  CHECK(format_significant(std::numeric_limits<double>::infinity(), 3) == "inf");
+  CHECK(format_significant(-std::numeric_limits<double>::infinity(), 3) == "-inf");
 }

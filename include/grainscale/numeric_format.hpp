@@ -12,6 +12,10 @@ namespace grainscale {
 /// Shortest representation that round-trips (e.g. "0.1", "2.06e+11", "nan", "inf").
 std::string format_number(double value);
 
+/// `value` to `digits` significant digits (printf's %.*g: "0.294", "6.08", "1.95e-05"; "nan",
+/// "inf", "-inf"), for figures in warnings and tables that are not meant to be read back.
+std::string format_significant(double value, int digits);
+
 /// Length of the longest prefix of `text` in the decimal number grammar
 ///   [+-]? (digits [. digits*] | . digits) ([eE] [+-]? digits)?
 /// (no hexadecimal, no "inf" or "nan", no leading space); 0 when `text` does not start with one.
