@@ -367,7 +367,8 @@ TEST_CASE("simulate --export: a sediment scene's decks have drag and buoyancy, a
   // = 0.019463 m/s, Re = 1260 0.019463 2.4e-3 / 0.2 = 0.2943 (by hand); Schiller-Naumann 0.15 Re^0.687
   // = 0.0648, so Stokes' law is 1 - 1/1.0648 = 6.08 % low.
   CHECK_THAT(doc["warnings"][1].get<std::string>(),
-             Catch::Contains("particle Reynolds number 0.2942") && Catch::Contains("by 6.07"));
+             Catch::Contains("particle Reynolds number 0.294 at the Stokes terminal speed 0.0195 m/s") &&
+                 Catch::Contains("by 6.08 %"));
   // gamma_one = 6 pi mu: mu = 0.2 Pa s; correct alpha = 16: mu' = alpha^(3/2) mu = 64 mu (docs/scene.md table,
   // lambda = sqrt(alpha)); naive: the same fluid. Reduced gravity (1 - 1260/2500) 9.81 in every deck.
   const double pi = 3.14159265358979323846;
